@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(tgboa VERSION 0.1.0 DESCRIPTION "Trajectory generation based on object avoidance, real time" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(TGBOA_WERROR "Treat compiler warnings as errors (CI builds)" ON)
+option(TGBOA_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(TGBOA_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+set(TGBOA_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thread'")
+
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings and sanitizers apply to our own targets only, through this interface.
+add_library(tgboa_options INTERFACE)
+target_compile_options(tgboa_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                                -Wcast-align -Wdouble-promotion)
+if(TGBOA_WERROR)
+  target_compile_options(tgboa_options INTERFACE -Werror)
+endif()
+if(TGBOA_SANITIZE)
+  list(JOIN TGBOA_SANITIZE "," _san)
+  target_compile_options(tgboa_options INTERFACE -fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  target_link_options(tgboa_options INTERFACE -fsanitize=${_san})
+endif()
+target_include_directories(tgboa_options INTERFACE ${PROJECT_SOURCE_DIR}/include)
+
+add_subdirectory(src)
+
+if(TGBOA_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()
+if(TGBOA_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,274 @@
+// Vision chain benchmarks: every stage kernel and the whole chain at three
+// frame sizes, beside the stock OpenCV chain a user would write
+// (cvtColor -> threshold OTSU -> connectedComponentsWithStats -> per-region
+// countNonZero), on the same seeded frames in the same binary. Each benchmark
+// checks its result against OpenCV before timing and reports heap
+// allocations per iteration.
+
+#include <benchmark/benchmark.h>
+
+#include <opencv2/imgproc.hpp>
+#include <map>
+#include <vector>
+
+#include "alloc_counter.hpp"
+#include "support/synthetic_frames.hpp"
+#include "tgboa/plan/frame_analyzer.hpp"
+
+namespace {
+
+using namespace tgboa;
+
+constexpr int kFrames = 8;  // cycled, so timings are not one frame's cache state
+constexpr int kObjects = 6;
+
+struct FrameSet {
+  std::vector<cv::Mat> gray;
+  std::vector<cv::Mat> bgr;
+};
+
+const FrameSet& frames(int width, int height) {
+  static std::map<std::pair<int, int>, FrameSet> cache;
+  auto& set = cache[{width, height}];
+  if (set.gray.empty()) {
+    for (int i = 0; i < kFrames; ++i) {
+      set.gray.push_back(testing::random_object_frame(width, height, kObjects, 1000u + static_cast<unsigned>(i)));
+      cv::Mat bgr;
+      cv::cvtColor(set.gray.back(), bgr, cv::COLOR_GRAY2BGR);
+      set.bgr.push_back(bgr);
+    }
+  }
+  return set;
+}
+
+core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
+
+void set_size_args(benchmark::internal::Benchmark* b) {
+  b->Args({320, 240})->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMicrosecond);
+}
+
+void report(benchmark::State& state, const bench::AllocCounter& allocs) {
+  state.counters["allocs_per_frame"] = allocs.per_iteration(state.iterations());
+  state.SetItemsProcessed(state.iterations());
+}
+
+// The stock chain's per-region counting: countNonZero over each region rect.
+void stock_region_counts(const cv::Mat& mask, const vision::RegionGrid& grid, std::vector<int>& counts) {
+  for (int i = 0; i < grid.region_count(); ++i) {
+    const auto& r = grid.region(i).rect;
+    counts[static_cast<std::size_t>(i)] = cv::countNonZero(mask(cv::Rect(r.x_px, r.y_px, r.width_px, r.height_px)));
+  }
+}
+
+// Verifies our chain against the stock chain on every frame of the set.
+bool chain_matches_opencv(const FrameSet& set, plan::FrameAnalyzer& analyzer, std::string& why) {
+  for (const cv::Mat& g : set.gray) {
+    const auto& a = analyzer.analyze(view_of(g));
+    cv::Mat mask, labels, stats, centroids;
+    const int t = static_cast<int>(cv::threshold(g, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
+    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
+    std::vector<int> counts(static_cast<std::size_t>(analyzer.grid().region_count()));
+    stock_region_counts(mask, analyzer.grid(), counts);
+    if (t != a.threshold) {
+      why = "Otsu threshold differs from OpenCV";
+      return false;
+    }
+    if (n != static_cast<int>(a.components.objects.size())) {
+      why = "component count differs from OpenCV";
+      return false;
+    }
+    for (std::size_t i = 0; i < counts.size(); ++i) {
+      if (counts[i] != a.occupancy.overlap_px[i]) {
+        why = "region overlap differs from OpenCV";
+        return false;
+      }
+    }
+  }
+  return true;
+}
+
+void BM_Otsu(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  vision::Binarizer binarizer;
+  core::ImageBuffer mask(set.gray[0].cols, set.gray[0].rows);
+  for (const auto& g : set.gray) {
+    cv::Mat ref;
+    if (binarizer.process(view_of(g), mask) != static_cast<int>(cv::threshold(g, ref, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU))) {
+      state.SkipWithError("Otsu threshold differs from OpenCV");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(binarizer.process(view_of(set.gray[i++ % kFrames]), mask));
+    benchmark::ClobberMemory();
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Otsu)->Apply(set_size_args);
+
+void BM_Label(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  std::vector<cv::Mat> masks;
+  for (const auto& g : set.gray) {
+    cv::Mat m;
+    cv::threshold(g, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+    masks.push_back(m);
+  }
+  vision::ComponentLabeller labeller(masks[0].cols, masks[0].rows);
+  for (const auto& m : masks) {
+    cv::Mat l, s, c;
+    if (static_cast<int>(labeller.process(view_of(m)).objects.size()) != cv::connectedComponentsWithStats(m, l, s, c, 8, CV_32S) - 1) {
+      state.SkipWithError("component count differs from OpenCV");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(labeller.process(view_of(masks[i++ % kFrames])).objects.data());
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Label)->Apply(set_size_args);
+
+void BM_Correlate(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  plan::FrameAnalyzer analyzer(vision::VisionParams{}, plan::CameraParams{}, plan::PlanParams{});
+  std::string why;
+  if (!chain_matches_opencv(set, analyzer, why)) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  std::vector<std::vector<vision::Run>> runs;
+  std::vector<std::vector<std::int32_t>> offsets;
+  std::vector<std::vector<vision::ObjectStats>> objects;
+  for (const auto& g : set.gray) {
+    const auto& a = analyzer.analyze(view_of(g));
+    runs.emplace_back(a.components.runs.begin(), a.components.runs.end());
+    offsets.emplace_back(a.components.row_offsets.begin(), a.components.row_offsets.end());
+    objects.emplace_back(a.components.objects.begin(), a.components.objects.end());
+  }
+  vision::RegionCorrelator correlator(vision::VisionParams{});
+  correlator.reserve(set.gray[0].cols, set.gray[0].rows);
+  vision::Occupancy occ;
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kFrames;
+    const vision::ComponentSet cs{runs[k], offsets[k], objects[k], set.gray[0].cols, set.gray[0].rows};
+    correlator.process(cs, analyzer.grid(), occ);
+    benchmark::DoNotOptimize(occ.free_count);
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Correlate)->Apply(set_size_args);
+
+void BM_Plan(benchmark::State& state) {
+  const vision::RegionGrid grid(640, 480, 4, 4);
+  plan::TrajectoryPlanner planner(plan::PlanParams{}, plan::CameraParams{}, grid);
+  vision::Occupancy occ;
+  occ.region_count = grid.region_count();
+  for (int i = 0; i < occ.region_count; ++i) occ.free[static_cast<std::size_t>(i)] = (i % 3) != 0;
+  if (planner.plan(occ, Eigen::Vector3d::Zero(), 0, -1).kind != plan::PlanKind::kGo) {
+    state.SkipWithError("planner did not find the free regions");
+    return;
+  }
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(planner.plan(occ, Eigen::Vector3d::Zero(), 0, 4));
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Plan)->Unit(benchmark::kMicrosecond);
+
+// Our whole chain on the gray (Y-plane) frame.
+void BM_Chain(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  plan::FrameAnalyzer analyzer(vision::VisionParams{}, plan::CameraParams{}, plan::PlanParams{});
+  std::string why;
+  if (!chain_matches_opencv(set, analyzer, why)) {
+    state.SkipWithError(why.c_str());
+    return;
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(analyzer.analyze(view_of(set.gray[i++ % kFrames])).plan.selected_index);
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Chain)->Apply(set_size_args);
+
+// The stock chain as a user would write it from a decoded BGR frame.
+void stock_chain(const cv::Mat* bgr, const cv::Mat& gray_in, const vision::RegionGrid& grid, cv::Mat& gray,
+                 cv::Mat& mask, cv::Mat& labels, cv::Mat& stats, cv::Mat& centroids, std::vector<int>& counts) {
+  if (bgr != nullptr) {
+    cv::cvtColor(*bgr, gray, cv::COLOR_BGR2GRAY);
+  } else {
+    gray = gray_in;
+  }
+  cv::threshold(gray, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  stock_region_counts(mask, grid, counts);
+}
+
+void run_stock(benchmark::State& state, bool from_bgr) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const vision::RegionGrid grid(set.gray[0].cols, set.gray[0].rows, 4, 4);
+  cv::Mat gray, mask, labels, stats, centroids;
+  std::vector<int> counts(static_cast<std::size_t>(grid.region_count()));
+  stock_chain(&set.bgr[0], set.gray[0], grid, gray, mask, labels, stats, centroids, counts);
+  if (cv::countNonZero(gray != set.gray[0]) != 0) {
+    state.SkipWithError("cvtColor did not reproduce the gray frame");
+    return;
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kFrames;
+    stock_chain(from_bgr ? &set.bgr[k] : nullptr, set.gray[k], grid, gray, mask, labels, stats, centroids, counts);
+    benchmark::DoNotOptimize(counts.data());
+  }
+  report(state, allocs);
+}
+void BM_StockChainFromBgr(benchmark::State& state) { run_stock(state, true); }
+void BM_StockChainFromGray(benchmark::State& state) { run_stock(state, false); }
+BENCHMARK(BM_StockChainFromBgr)->Apply(set_size_args);
+BENCHMARK(BM_StockChainFromGray)->Apply(set_size_args);
+
+// OpenCV's kernels alone, for the stage-by-stage comparison.
+void BM_OpenCvConnectedComponentsWithStats(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  std::vector<cv::Mat> masks;
+  for (const auto& g : set.gray) {
+    cv::Mat m;
+    cv::threshold(g, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+    masks.push_back(m);
+  }
+  cv::Mat labels, stats, centroids;
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cv::connectedComponentsWithStats(masks[i++ % kFrames], labels, stats, centroids, 8, CV_32S));
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_OpenCvConnectedComponentsWithStats)->Apply(set_size_args);
+
+void BM_OpenCvThresholdOtsu(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat mask;
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(cv::threshold(set.gray[i++ % kFrames], mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_OpenCvThresholdOtsu)->Apply(set_size_args);
+
+}  // namespace
+
+BENCHMARK_MAIN();

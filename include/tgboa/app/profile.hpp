@@ -1,0 +1,35 @@
+#pragma once
+// The run profile: every stage's settings table under one YAML document.
+// pipelines/paper.yaml reproduces the paper and equals the built-in default
+// (a test checks that). Loaded once at start-up, then passed around const.
+
+#include <string>
+
+#include "tgboa/plan/plan_params.hpp"
+#include "tgboa/vision/vision_params.hpp"
+
+namespace tgboa::app {
+
+struct Profile {
+  plan::CameraParams camera;
+  vision::VisionParams vision;
+  plan::PlanParams plan;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("camera", camera, "Pinhole camera model of DESIGN.md; the camera looks along body x (FLU).");
+    v.section("vision", vision, "Binarisation, connected components and region correlation (paper section 2.2).");
+    v.section("plan", plan, "Trajectory generation and region selection (paper section 2.3).");
+  }
+  void validate() const {
+    camera.validate();
+    vision.validate();
+    plan.validate();
+  }
+};
+
+// The built-in default (the paper's settings), or the profile in path.
+// Throws core::ConfigError naming the key on any problem.
+[[nodiscard]] Profile load_profile(const std::string& path);
+
+}  // namespace tgboa::app

@@ -1,0 +1,85 @@
+#pragma once
+// Connected components (8-connectivity) with their statistics, in one pass
+// over the mask (paper section 2.2: "size, position and centroid").
+//
+// The labeller is run based: each row is cut into runs of object pixels, runs
+// that touch a run of the previous row (8-connected: overlapping or diagonal)
+// are merged with union-find, and each run carries its own area, extent and
+// coordinate sums, so the statistics are finished by a pass over runs, not
+// over pixels. That is why it is several times cheaper than OpenCV's
+// connectedComponentsWithStats, whose stats pass revisits every pixel.
+//
+// Components are numbered 1..N in raster order of their first pixel. The
+// statistics equal connectedComponentsWithStats' (CC_STAT_* and centroids)
+// up to that numbering.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "tgboa/core/gray_view.hpp"
+
+namespace tgboa::vision {
+
+struct Run {
+  std::int32_t y = 0;
+  std::int32_t x_begin = 0;  // first pixel
+  std::int32_t x_end = 0;    // one past the last pixel
+  std::int32_t label = 0;    // 1..N after process()
+};
+
+struct ObjectStats {
+  std::int64_t area_px = 0;
+  std::int32_t left_px = 0;
+  std::int32_t top_px = 0;
+  std::int32_t width_px = 0;
+  std::int32_t height_px = 0;
+  double centroid_u_px = 0.0;  // mean column
+  double centroid_v_px = 0.0;  // mean row
+};
+
+// The labeller's result, valid until the next process() call.
+struct ComponentSet {
+  std::span<const Run> runs;                  // in raster order
+  std::span<const std::int32_t> row_offsets;  // runs of row y: [row_offsets[y], row_offsets[y+1])
+  std::span<const ObjectStats> objects;       // objects[i] is label i+1
+  int width_px = 0;
+  int height_px = 0;
+};
+
+// Not thread-safe: one instance per stage thread.
+class ComponentLabeller {
+ public:
+  ComponentLabeller() = default;
+  // Reserves every buffer for frames up to this size (allocates).
+  ComponentLabeller(int max_width_px, int max_height_px) { reserve(max_width_px, max_height_px); }
+  void reserve(int max_width_px, int max_height_px);
+
+  // Labels mask (non-zero = object). Does not allocate when the frame fits
+  // what reserve() was given; a larger frame grows the buffers once.
+  ComponentSet process(const core::GrayView& mask) noexcept;
+
+  // The last result again.
+  [[nodiscard]] ComponentSet result() const noexcept;
+
+ private:
+  std::int32_t find_root(std::int32_t i) noexcept;
+  void unite(std::int32_t a, std::int32_t b) noexcept;
+
+  std::vector<Run> runs_;
+  std::vector<std::int32_t> parent_;
+  std::vector<std::int32_t> row_offsets_;
+  std::vector<ObjectStats> objects_;
+  struct Accumulator {
+    std::int64_t area = 0;
+    std::int64_t sum_x = 0;
+    std::int64_t sum_y = 0;
+    std::int32_t left = 0, right = 0, top = 0, bottom = 0;
+  };
+  std::vector<Accumulator> accumulators_;
+  std::int32_t runs_count_ = 0;
+  int width_px_ = 0;
+  int height_px_ = 0;
+};
+
+}  // namespace tgboa::vision

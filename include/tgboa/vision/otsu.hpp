@@ -1,0 +1,45 @@
+#pragma once
+// Otsu's threshold and the binary object mask (paper section 2.2).
+//
+// otsu_threshold() returns exactly what cv::threshold(src, dst, 0, 255,
+// THRESH_BINARY | THRESH_OTSU) returns on the same image: the same histogram,
+// the same double-precision between-class variance sweep and the same
+// strict-greater tie rule, so the two never disagree by one grey level.
+
+#include <array>
+#include <cstdint>
+
+#include "tgboa/core/gray_view.hpp"
+#include "tgboa/core/image_buffer.hpp"
+#include "tgboa/vision/vision_params.hpp"
+
+namespace tgboa::vision {
+
+using Histogram = std::array<std::uint32_t, 256>;
+
+// 256-bin histogram of an 8-bit image (any stride). Pure function.
+void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept;
+
+// Otsu's threshold from a histogram of pixel_count pixels; 0 for an empty image.
+[[nodiscard]] int otsu_threshold(const Histogram& histogram) noexcept;
+[[nodiscard]] int otsu_threshold(const core::GrayView& gray) noexcept;
+
+// The binarize stage's algorithm. Not thread-safe; one instance per thread.
+class Binarizer {
+ public:
+  explicit Binarizer(Polarity polarity = Polarity::kBright) noexcept : polarity_(polarity) {}
+
+  // Thresholds gray into mask (255 = object, 0 = background) and returns the
+  // Otsu threshold. Bright objects are pixels > T (cv::THRESH_BINARY), dark
+  // objects pixels <= T (THRESH_BINARY_INV). mask must already fit the frame
+  // (ImageBuffer::reserve), so this does not allocate.
+  int process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept;
+
+  [[nodiscard]] const Histogram& histogram() const noexcept { return histogram_; }
+
+ private:
+  Polarity polarity_;
+  Histogram histogram_{};
+};
+
+}  // namespace tgboa::vision

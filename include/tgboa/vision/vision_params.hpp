@@ -1,0 +1,49 @@
+#pragma once
+// Settings of the vision stages (binarize, label, correlate). Defaults follow
+// the paper: bright objects, no minimum area, no safety margin, A = 0 is free.
+
+#include <array>
+
+#include "tgboa/core/params.hpp"
+
+namespace tgboa::vision {
+
+// Which Otsu class is "object". The paper's objects are white in the binary image.
+enum class Polarity { kBright, kDark };
+
+inline constexpr std::array<core::Choice<Polarity>, 2> kPolarityChoices{{
+    {"bright", Polarity::kBright},
+    {"dark", Polarity::kDark},
+}};
+
+// The grid is limited so that per-frame region data fits fixed-size arrays
+// (no allocation when a frame's result is passed between stages).
+inline constexpr int kMaxGridSide = 16;
+inline constexpr int kMaxRegions = kMaxGridSide * kMaxGridSide;
+
+struct VisionParams {
+  Polarity polarity = Polarity::kBright;
+  int min_object_area_px = 0;
+  int safety_margin_px = 0;
+  int grid_rows = 4;
+  int grid_cols = 4;
+  int overlap_tolerance_px = 0;
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("polarity", polarity, kPolarityChoices, "Which Otsu class is an object: bright (paper) or dark pixels");
+    v.integer("min_object_area_px", min_object_area_px, {0, 1 << 26}, "px",
+              "Connected components with fewer pixels are ignored (noise); 0 keeps all, as the paper");
+    v.integer("safety_margin_px", safety_margin_px, {0, 256}, "px",
+              "Objects are dilated by this many pixels (square) before the overlap is counted");
+    v.integer("grid_rows", grid_rows, {3, kMaxGridSide}, "cells",
+              "Rows of the region grid; 4 gives the paper's 13 regions");
+    v.integer("grid_cols", grid_cols, {3, kMaxGridSide}, "cells",
+              "Columns of the region grid; 4 gives the paper's 13 regions");
+    v.integer("overlap_tolerance_px", overlap_tolerance_px, {0, 1 << 26}, "px",
+              "A region is free when its overlap A is at most this; 0 is the paper's A = 0");
+  }
+  void validate() const {}
+};
+
+}  // namespace tgboa::vision

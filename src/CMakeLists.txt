@@ -1,0 +1,5 @@
+# One static library per module; app/ holds the CLI and links them all.
+add_subdirectory(core)
+add_subdirectory(vision)
+add_subdirectory(plan)
+add_subdirectory(app)

@@ -1,0 +1,9 @@
+# tgboa_app_lib: everything the CLI does, testable without a process;
+# tgboa: the executable (main.cpp only).
+add_library(tgboa_app_lib STATIC profile.cpp image_io.cpp overlay.cpp analyze_command.cpp params_command.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_plan CLI11::CLI11 ${OpenCV_LIBS})
+target_include_directories(tgboa_app_lib PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(tgboa main.cpp)
+target_link_libraries(tgboa PRIVATE tgboa_app_lib)
+set_target_properties(tgboa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

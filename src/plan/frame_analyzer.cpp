@@ -1,0 +1,47 @@
+#include "tgboa/plan/frame_analyzer.hpp"
+
+#include <chrono>
+
+namespace tgboa::plan {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double us_between(Clock::time_point a, Clock::time_point b) {
+  return std::chrono::duration<double, std::micro>(b - a).count();
+}
+}  // namespace
+
+FrameAnalyzer::FrameAnalyzer(const vision::VisionParams& vision, const CameraParams& camera, const PlanParams& plan)
+    : vision_params_(vision),
+      camera_params_(camera),
+      plan_params_(plan),
+      binarizer_(vision.polarity),
+      correlator_(vision) {}
+
+void FrameAnalyzer::prepare(int width_px, int height_px) {
+  if (grid_ && grid_->width_px() == width_px && grid_->height_px() == height_px) return;
+  planner_.reset();
+  grid_ = std::make_unique<vision::RegionGrid>(width_px, height_px, vision_params_.grid_rows, vision_params_.grid_cols);
+  planner_ = std::make_unique<TrajectoryPlanner>(plan_params_, camera_params_, *grid_);
+  mask_.reserve(width_px, height_px);
+  labeller_.reserve(width_px, height_px);
+  correlator_.reserve(width_px, height_px);
+}
+
+const FrameAnalysis& FrameAnalyzer::analyze(const core::GrayView& gray, int forced_region_id, int current_index) {
+  prepare(gray.width_px, gray.height_px);
+  const auto t0 = Clock::now();
+  result_.threshold = binarizer_.process(gray, mask_);
+  const auto t1 = Clock::now();
+  result_.components = labeller_.process(mask_.view());
+  const auto t2 = Clock::now();
+  correlator_.process(result_.components, *grid_, result_.occupancy);
+  const auto t3 = Clock::now();
+  result_.plan = planner_->plan(result_.occupancy, Eigen::Vector3d::Zero(), forced_region_id, current_index);
+  const auto t4 = Clock::now();
+  result_.timing_us = StageTimesUs{us_between(t0, t1), us_between(t1, t2), us_between(t2, t3), us_between(t3, t4),
+                                   us_between(t0, t4)};
+  return result_;
+}
+
+}  // namespace tgboa::plan

@@ -1,0 +1,158 @@
+#include "tgboa/vision/components.hpp"
+
+#include <algorithm>
+#include <cstring>
+
+namespace tgboa::vision {
+
+namespace {
+
+// Appends the runs of non-zero bytes in one row. Eight bytes are examined at
+// a time so that long background and long object spans cost one load each.
+inline void extract_row_runs(const std::uint8_t* row, int width, std::int32_t y, Run* out, std::int32_t& count) noexcept {
+  int x = 0;
+  while (x < width) {
+    // Skip background.
+    while (x + 8 <= width) {
+      std::uint64_t w;
+      std::memcpy(&w, row + x, 8);
+      if (w != 0) break;
+      x += 8;
+    }
+    while (x < width && row[x] == 0) ++x;
+    if (x >= width) break;
+    const int begin = x;
+    // Walk the object span.
+    while (x + 8 <= width) {
+      std::uint64_t w;
+      std::memcpy(&w, row + x, 8);
+      // Any zero byte in w? (classic haszero bit trick on the complement test)
+      const std::uint64_t has_zero = (w - 0x0101010101010101ULL) & ~w & 0x8080808080808080ULL;
+      if (has_zero != 0) break;
+      x += 8;
+    }
+    while (x < width && row[x] != 0) ++x;
+    out[count++] = Run{y, begin, x, 0};
+  }
+}
+
+}  // namespace
+
+void ComponentLabeller::reserve(int max_width_px, int max_height_px) {
+  // Worst case: alternating pixels, ceil(W/2) runs per row, one object each.
+  const std::size_t max_runs =
+      static_cast<std::size_t>((max_width_px + 1) / 2) * static_cast<std::size_t>(std::max(max_height_px, 1));
+  runs_.resize(std::max(runs_.size(), max_runs));
+  parent_.resize(std::max(parent_.size(), max_runs));
+  accumulators_.resize(std::max(accumulators_.size(), max_runs));
+  objects_.reserve(max_runs);
+  row_offsets_.reserve(static_cast<std::size_t>(max_height_px) + 1);
+}
+
+std::int32_t ComponentLabeller::find_root(std::int32_t i) noexcept {
+  std::int32_t root = i;
+  while (parent_[static_cast<std::size_t>(root)] != root) root = parent_[static_cast<std::size_t>(root)];
+  // Path compression keeps later finds near O(1).
+  while (parent_[static_cast<std::size_t>(i)] != root) {
+    const std::int32_t next = parent_[static_cast<std::size_t>(i)];
+    parent_[static_cast<std::size_t>(i)] = root;
+    i = next;
+  }
+  return root;
+}
+
+void ComponentLabeller::unite(std::int32_t a, std::int32_t b) noexcept {
+  a = find_root(a);
+  b = find_root(b);
+  // The smaller index becomes the root: the root is then the component's
+  // first run in raster order, which yields the raster-order numbering.
+  if (a < b) {
+    parent_[static_cast<std::size_t>(b)] = a;
+  } else if (b < a) {
+    parent_[static_cast<std::size_t>(a)] = b;
+  }
+}
+
+ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
+  width_px_ = mask.width_px;
+  height_px_ = mask.height_px;
+  const std::size_t need = static_cast<std::size_t>((mask.width_px + 1) / 2) * static_cast<std::size_t>(std::max(mask.height_px, 1));
+  if (runs_.size() < need) reserve(mask.width_px, mask.height_px);  // first frame of a larger size only
+
+  row_offsets_.resize(static_cast<std::size_t>(mask.height_px) + 1);
+  std::int32_t run_count = 0;
+  std::int32_t prev_begin = 0;
+  std::int32_t prev_end = 0;
+  for (int y = 0; y < mask.height_px; ++y) {
+    const std::int32_t row_begin = run_count;
+    row_offsets_[static_cast<std::size_t>(y)] = row_begin;
+    extract_row_runs(mask.row(y), mask.width_px, y, runs_.data(), run_count);
+    // Merge with the previous row's runs: two monotone cursors.
+    std::int32_t p = prev_begin;
+    for (std::int32_t c = row_begin; c < run_count; ++c) {
+      parent_[static_cast<std::size_t>(c)] = c;
+      const Run& cur = runs_[static_cast<std::size_t>(c)];
+      // Skip previous runs that end left of cur's diagonal reach.
+      while (p < prev_end && runs_[static_cast<std::size_t>(p)].x_end < cur.x_begin) ++p;
+      std::int32_t q = p;
+      while (q < prev_end && runs_[static_cast<std::size_t>(q)].x_begin <= cur.x_end) {
+        unite(c, q);
+        ++q;
+      }
+      // The last touched previous run may also touch the next current run.
+      if (q > p) p = q - 1;
+    }
+    prev_begin = row_begin;
+    prev_end = run_count;
+  }
+  row_offsets_[static_cast<std::size_t>(mask.height_px)] = run_count;
+
+  // Final numbering and statistics: one pass over runs.
+  objects_.clear();
+  std::int32_t label_count = 0;
+  for (std::int32_t i = 0; i < run_count; ++i) {
+    Run& run = runs_[static_cast<std::size_t>(i)];
+    const std::int32_t root = find_root(i);
+    const std::int64_t len = run.x_end - run.x_begin;
+    if (root == i) {
+      // A root is its component's first run (unite keeps the smaller index),
+      // so it is labelled before any run that points to it.
+      ++label_count;
+      Accumulator& a = accumulators_[static_cast<std::size_t>(label_count - 1)];
+      a = Accumulator{0, 0, 0, run.x_begin, run.x_end - 1, run.y, run.y};
+      run.label = label_count;
+    } else {
+      run.label = runs_[static_cast<std::size_t>(root)].label;
+    }
+    Accumulator& a = accumulators_[static_cast<std::size_t>(run.label - 1)];
+    a.area += len;
+    // Sum of x over the run: arithmetic series, always an integer.
+    a.sum_x += len * (run.x_begin + run.x_end - 1) / 2;
+    a.sum_y += len * run.y;
+    a.left = std::min(a.left, run.x_begin);
+    a.right = std::max(a.right, run.x_end - 1);
+    a.bottom = std::max(a.bottom, run.y);
+  }
+  objects_.resize(static_cast<std::size_t>(label_count));
+  for (std::int32_t l = 0; l < label_count; ++l) {
+    const Accumulator& a = accumulators_[static_cast<std::size_t>(l)];
+    ObjectStats& o = objects_[static_cast<std::size_t>(l)];
+    o.area_px = a.area;
+    o.left_px = a.left;
+    o.top_px = a.top;
+    o.width_px = a.right - a.left + 1;
+    o.height_px = a.bottom - a.top + 1;
+    o.centroid_u_px = static_cast<double>(a.sum_x) / static_cast<double>(a.area);
+    o.centroid_v_px = static_cast<double>(a.sum_y) / static_cast<double>(a.area);
+  }
+  runs_count_ = run_count;
+  return result();
+}
+
+ComponentSet ComponentLabeller::result() const noexcept {
+  return ComponentSet{std::span<const Run>(runs_.data(), static_cast<std::size_t>(runs_count_)),
+                      std::span<const std::int32_t>(row_offsets_.data(), row_offsets_.size()),
+                      std::span<const ObjectStats>(objects_.data(), objects_.size()), width_px_, height_px_};
+}
+
+}  // namespace tgboa::vision

@@ -1,0 +1,86 @@
+#include "tgboa/vision/otsu.hpp"
+
+#include <algorithm>
+#include <cfloat>
+#include <cstring>
+
+namespace tgboa::vision {
+
+void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept {
+  // Four interleaved sub-histograms break the store-to-load dependency that a
+  // single histogram has on runs of equal pixels (flat backgrounds), which is
+  // the common case in these frames.
+  std::array<std::array<std::uint32_t, 256>, 4> sub{};
+  for (int y = 0; y < gray.height_px; ++y) {
+    const std::uint8_t* p = gray.row(y);
+    int x = 0;
+    for (; x + 4 <= gray.width_px; x += 4) {
+      ++sub[0][p[x]];
+      ++sub[1][p[x + 1]];
+      ++sub[2][p[x + 2]];
+      ++sub[3][p[x + 3]];
+    }
+    for (; x < gray.width_px; ++x) ++sub[0][p[x]];
+  }
+  for (int i = 0; i < 256; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    out[k] = sub[0][k] + sub[1][k] + sub[2][k] + sub[3][k];
+  }
+}
+
+int otsu_threshold(const Histogram& histogram) noexcept {
+  // The arithmetic below follows OpenCV's getThreshVal_Otsu_8u operation for
+  // operation (same order, same FLT_EPSILON guards, strict '>'), which is what
+  // makes the result identical rather than merely close.
+  std::uint64_t total = 0;
+  for (const auto h : histogram) total += h;
+  if (total == 0) return 0;
+  const double scale = 1.0 / static_cast<double>(total);
+  double mu = 0.0;
+  for (int i = 0; i < 256; ++i) mu += i * static_cast<double>(histogram[static_cast<std::size_t>(i)]);
+  mu *= scale;
+  double mu1 = 0.0;
+  double q1 = 0.0;
+  double max_sigma = 0.0;
+  int max_val = 0;
+  constexpr double kEps = static_cast<double>(FLT_EPSILON);
+  for (int i = 0; i < 256; ++i) {
+    const double p_i = histogram[static_cast<std::size_t>(i)] * scale;
+    mu1 *= q1;
+    q1 += p_i;
+    const double q2 = 1.0 - q1;
+    if (std::min(q1, q2) < kEps || std::max(q1, q2) > 1.0 - kEps) continue;
+    mu1 = (mu1 + i * p_i) / q1;
+    const double mu2 = (mu - q1 * mu1) / q2;
+    const double sigma = q1 * q2 * (mu1 - mu2) * (mu1 - mu2);
+    if (sigma > max_sigma) {
+      max_sigma = sigma;
+      max_val = i;
+    }
+  }
+  return max_val;
+}
+
+int otsu_threshold(const core::GrayView& gray) noexcept {
+  Histogram h{};
+  compute_histogram(gray, h);
+  return otsu_threshold(h);
+}
+
+int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept {
+  compute_histogram(gray, histogram_);
+  const int threshold = otsu_threshold(histogram_);
+  mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
+  const auto t = static_cast<std::uint8_t>(threshold);
+  // Branch-free compare so the compiler vectorises the row loop.
+  const std::uint8_t on_above = polarity_ == Polarity::kBright ? 0xFF : 0x00;
+  const std::uint8_t on_below = static_cast<std::uint8_t>(~on_above);
+  for (int y = 0; y < gray.height_px; ++y) {
+    const std::uint8_t* src = gray.row(y);
+    std::uint8_t* dst = mask.row(y);
+    for (int x = 0; x < gray.width_px; ++x) dst[x] = src[x] > t ? on_above : on_below;
+  }
+  return threshold;
+}
+
+}  // namespace tgboa::vision

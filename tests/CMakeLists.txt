@@ -1,0 +1,25 @@
+# tgboa_add_test(<name> SOURCES <files...> LIBS <targets...> [LABELS <labels...>])
+# One GoogleTest binary per module; tests are discovered into CTest.
+function(tgboa_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} tgboa_test_support GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE TGBOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                             TGBOA_CLI_PATH="$<TARGET_FILE:tgboa>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+endfunction()
+
+add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp)
+target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_options ${OpenCV_LIBS})
+target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})
+
+tgboa_add_test(core_test SOURCES core/params_test.cpp LIBS tgboa_core LABELS unit)
+tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
+               vision/correlator_test.cpp LIBS tgboa_vision ${OpenCV_LIBS} LABELS unit)
+tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
+               LIBS tgboa_plan LABELS unit)
+tgboa_add_test(app_test SOURCES app/analyze_cli_test.cpp app/profile_test.cpp LIBS tgboa_app_lib LABELS cli)
+add_dependencies(app_test tgboa)
+
+add_executable(tgboa_make_samples support/make_samples.cpp)
+target_link_libraries(tgboa_make_samples PRIVATE tgboa_test_support)

@@ -1,0 +1,143 @@
+// Runs the real `tgboa analyze` binary on real files.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "support/run_process.hpp"
+#include "support/synthetic_frames.hpp"
+
+namespace tgboa::app {
+namespace {
+
+using testing::run_command;
+using testing::shell_quote;
+
+const std::string kCli = TGBOA_CLI_PATH;
+const std::string kSource = TGBOA_SOURCE_DIR;
+
+class AnalyzeCli : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::make_temp_dir("analyze"); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string write_frame(const std::string& name, const std::vector<int>& blocked, bool colour = false) {
+    const vision::RegionGrid grid(640, 480, 4, 4);
+    cv::Mat f = testing::frame_with_objects_in(grid, blocked, 42);
+    if (colour) cv::merge(std::vector<cv::Mat>{f, f, f}, f);
+    const std::string path = dir_ + "/" + name;
+    cv::imwrite(path, f);
+    return path;
+  }
+  std::string dir_;
+};
+
+std::vector<nlohmann::json> json_lines(const std::string& out) {
+  std::vector<nlohmann::json> lines;
+  std::istringstream in(out);
+  for (std::string line; std::getline(in, line);) lines.push_back(nlohmann::json::parse(line));
+  return lines;
+}
+
+TEST_F(AnalyzeCli, JsonHasTheDocumentedShape) {
+  const std::string img = write_frame("exp1.png", testing::paper_experiment_blocked(1));
+  const auto r = run_command(shell_quote(kCli) + " analyze --json --select 7 " + shell_quote(img));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 1u);
+  const auto& j = lines[0];
+  EXPECT_EQ(j["image"]["path"], img);
+  EXPECT_EQ(j["image"]["width"], 640);
+  EXPECT_EQ(j["image"]["height"], 480);
+  EXPECT_TRUE(j["threshold"].is_number_integer());
+  ASSERT_EQ(j["objects"].size(), 6u);
+  EXPECT_EQ(j["objects"][0]["bbox"].size(), 4u);
+  EXPECT_EQ(j["objects"][0]["centroid"].size(), 2u);
+  EXPECT_TRUE(j["objects"][0]["area"].is_number_integer());
+  ASSERT_EQ(j["regions"].size(), 13u);
+  for (const auto& reg : j["regions"]) {
+    for (const char* key : {"id", "rect", "overlap_px", "free", "target_m"}) EXPECT_TRUE(reg.contains(key)) << key;
+  }
+  EXPECT_EQ(j["free"], nlohmann::json({2, 3, 4, 5, 6, 7, 8}));
+  EXPECT_EQ(j["blocked"], nlohmann::json({1, 9, 10, 11, 12, 13}));
+  EXPECT_EQ(j["selected"], 7);
+  EXPECT_EQ(j["trajectory"]["region"], 7);
+  EXPECT_NEAR(j["trajectory"]["vector_m"][1].get<double>(), 2.4, 1e-9);
+  EXPECT_EQ(j["trajectory"]["waypoints_m"].size(), 5u);
+  EXPECT_EQ(j["trajectory"]["hold_s"], 5.0);
+  for (const char* key : {"binarize", "label", "correlate", "plan", "total"}) EXPECT_TRUE(j["timing_us"].contains(key));
+}
+
+TEST_F(AnalyzeCli, HumanOutputHasTheTableAndTheSelection) {
+  const std::string img = write_frame("exp3.png", testing::paper_experiment_blocked(3), true);
+  const auto r = run_command(shell_quote(kCli) + " analyze --select 12 " + shell_quote(img));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("blocked: R1 R8"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("* R12"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("f12 = (0, 0, 0) + t(10, -2.4, -1.838)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("x/10 = y/-2.4 = z/-1.838"), std::string::npos) << r.out;
+}
+
+TEST_F(AnalyzeCli, SeveralImagesGiveOneLineEachAndNumberedOverlays) {
+  const std::string a = write_frame("a.png", testing::paper_experiment_blocked(1));
+  const std::string b = write_frame("b.png", {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13});
+  const auto r = run_command(shell_quote(kCli) + " analyze --json --overlay " + shell_quote(dir_ + "/ov.png") + " " +
+                             shell_quote(a) + " " + shell_quote(b));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_TRUE(lines[1]["selected"].is_null());  // every region blocked: hold
+  EXPECT_TRUE(lines[1]["trajectory"].is_null());
+  EXPECT_EQ(lines[1]["select_reason"], "no_free_region");
+  EXPECT_FALSE(cv::imread(dir_ + "/ov-1.png").empty());
+  EXPECT_FALSE(cv::imread(dir_ + "/ov-2.png").empty());
+}
+
+void expect_usage_error(const std::string& args, const std::string& fragment) {
+  const auto r = run_command(shell_quote(kCli) + " " + args);
+  EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
+  EXPECT_NE(r.err.find(fragment), std::string::npos) << args << "\n" << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << "one line expected:\n" << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+TEST_F(AnalyzeCli, BadInputIsOneLineAndExitTwo) {
+  const std::string img = write_frame("ok.png", {1});
+  expect_usage_error("analyze /nonexistent/frame.png", "no such image file");
+  expect_usage_error("analyze", "images");
+  expect_usage_error("analyze --select 0 " + shell_quote(img), "select");
+  expect_usage_error("analyze --select 14 " + shell_quote(img), "only 13 regions");
+  expect_usage_error("analyze --bogus " + shell_quote(img), "bogus");
+  expect_usage_error("analyze --overlay /nonexistent/dir/x.png " + shell_quote(img), "does not exist");
+  expect_usage_error("analyze " + shell_quote(img) + " /nonexistent/second.png", "second.png");
+  {
+    std::ofstream(dir_ + "/garbage.png") << "not a png at all";
+    expect_usage_error("analyze " + shell_quote(dir_ + "/garbage.png"), "cannot decode");
+  }
+  {
+    std::ofstream(dir_ + "/bad.yaml") << "vision:\n  min_object_area_px: -3\n";
+    expect_usage_error("analyze --config " + shell_quote(dir_ + "/bad.yaml") + " " + shell_quote(img),
+                       "vision.min_object_area_px");
+  }
+  {
+    std::ofstream(dir_ + "/typo.yaml") << "vison:\n  polarity: dark\n";
+    expect_usage_error("analyze --config " + shell_quote(dir_ + "/typo.yaml") + " " + shell_quote(img), "vison");
+  }
+  expect_usage_error("analyze --config /nonexistent.yaml " + shell_quote(img), "cannot open");
+  expect_usage_error("frobnicate", "frobnicate");
+}
+
+TEST_F(AnalyzeCli, BundledSampleRunsOnTheDefaultProfile) {
+  const auto r = run_command(shell_quote(kCli) + " analyze --json --config " +
+                             shell_quote(kSource + "/pipelines/paper.yaml") + " " +
+                             shell_quote(kSource + "/pipelines/samples/paper_exp1.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = json_lines(r.out).at(0);
+  EXPECT_EQ(j["free"], nlohmann::json({2, 3, 4, 5, 6, 7, 8}));
+}
+
+}  // namespace
+}  // namespace tgboa::app

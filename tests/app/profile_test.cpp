@@ -1,0 +1,32 @@
+#include <gtest/gtest.h>
+
+#include "tgboa/app/profile.hpp"
+#include "tgboa/core/param_docs.hpp"
+#include "tgboa/core/yaml_params.hpp"
+
+namespace tgboa::app {
+namespace {
+
+TEST(Profile, PaperYamlEqualsTheBuiltInDefault) {
+  const Profile from_file = load_profile(std::string(TGBOA_SOURCE_DIR) + "/pipelines/paper.yaml");
+  EXPECT_EQ(core::params_to_json(from_file), core::params_to_json(Profile{}));
+}
+
+TEST(Profile, ConfigurationReferenceIsUpToDate) {
+  // docs/configuration.md embeds the generated table; regenerate it with
+  // `tgboa params --markdown` when this fails.
+  core::MarkdownParamWriter writer;
+  Profile p;
+  p.visit(writer);
+  const std::string doc = core::read_text_file(std::string(TGBOA_SOURCE_DIR) + "/docs/configuration.md");
+  EXPECT_NE(doc.find(writer.markdown()), std::string::npos)
+      << "docs/configuration.md is stale; run: tgboa params --markdown";
+}
+
+TEST(Profile, RejectsAZeroGoalDirection) {
+  Profile p;
+  EXPECT_THROW(core::read_yaml_text("plan:\n  goal_direction: [0, 0, 0]\n", p), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace tgboa::app

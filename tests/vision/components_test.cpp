@@ -1,0 +1,134 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "support/synthetic_frames.hpp"
+#include "tgboa/core/image_buffer.hpp"
+#include "tgboa/vision/components.hpp"
+#include "tgboa/vision/otsu.hpp"
+
+namespace tgboa::vision {
+namespace {
+
+core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
+
+// Compares our components with OpenCV's: same count, the same pixels under
+// a one-to-one label map, and identical statistics and centroids.
+void expect_same_as_opencv(const cv::Mat& mask, const std::string& what) {
+  cv::Mat cv_labels, cv_stats, cv_centroids;
+  const int cv_n = cv::connectedComponentsWithStats(mask, cv_labels, cv_stats, cv_centroids, 8, CV_32S) - 1;
+  ComponentLabeller labeller(mask.cols, mask.rows);
+  const ComponentSet set = labeller.process(view_of(mask));
+  ASSERT_EQ(static_cast<int>(set.objects.size()), cv_n) << what;
+
+  std::vector<int> to_cv(set.objects.size() + 1, -1);
+  std::vector<int> from_cv(static_cast<std::size_t>(cv_n) + 1, -1);
+  std::size_t painted = 0;
+  for (const Run& r : set.runs) {
+    ASSERT_GE(r.label, 1);
+    for (int x = r.x_begin; x < r.x_end; ++x) {
+      const int l = cv_labels.at<int>(r.y, x);
+      ASSERT_GT(l, 0) << what << " pixel " << x << "," << r.y << " is background for OpenCV";
+      auto& a = to_cv[static_cast<std::size_t>(r.label)];
+      auto& b = from_cv[static_cast<std::size_t>(l)];
+      if (a < 0) a = l;
+      if (b < 0) b = r.label;
+      ASSERT_EQ(a, l) << what << ": our object " << r.label << " spans two OpenCV labels";
+      ASSERT_EQ(b, r.label) << what << ": OpenCV label " << l << " spans two of our objects";
+      ++painted;
+    }
+  }
+  ASSERT_EQ(painted, static_cast<std::size_t>(cv::countNonZero(mask))) << what;
+  for (std::size_t i = 0; i < set.objects.size(); ++i) {
+    const ObjectStats& o = set.objects[i];
+    const int l = to_cv[i + 1];
+    ASSERT_GT(l, 0);
+    EXPECT_EQ(o.area_px, cv_stats.at<int>(l, cv::CC_STAT_AREA)) << what;
+    EXPECT_EQ(o.left_px, cv_stats.at<int>(l, cv::CC_STAT_LEFT)) << what;
+    EXPECT_EQ(o.top_px, cv_stats.at<int>(l, cv::CC_STAT_TOP)) << what;
+    EXPECT_EQ(o.width_px, cv_stats.at<int>(l, cv::CC_STAT_WIDTH)) << what;
+    EXPECT_EQ(o.height_px, cv_stats.at<int>(l, cv::CC_STAT_HEIGHT)) << what;
+    EXPECT_NEAR(o.centroid_u_px, cv_centroids.at<double>(l, 0), 1e-9) << what;
+    EXPECT_NEAR(o.centroid_v_px, cv_centroids.at<double>(l, 1), 1e-9) << what;
+  }
+}
+
+cv::Mat otsu_mask(const cv::Mat& gray) {
+  cv::Mat m;
+  cv::threshold(gray, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  return m;
+}
+
+TEST(ComponentLabeller, MatchesOpenCvOnSeededObjectFrames) {
+  for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+    const cv::Mat f = testing::random_object_frame(640, 480, 1 + static_cast<int>(seed % 12), seed);
+    expect_same_as_opencv(otsu_mask(f), "objects seed " + std::to_string(seed));
+  }
+}
+
+TEST(ComponentLabeller, MatchesOpenCvOnRandomBinaryNoise) {
+  // Random masks of several densities: many tiny, diagonal-touching objects,
+  // the hardest case for 8-connectivity.
+  for (std::uint32_t seed = 1; seed <= 30; ++seed) {
+    std::mt19937 rng(seed);
+    const int w = 1 + static_cast<int>(rng() % 130);
+    const int h = 1 + static_cast<int>(rng() % 90);
+    const unsigned density = 1 + rng() % 9;
+    cv::Mat m(h, w, CV_8UC1);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) m.at<std::uint8_t>(y, x) = (rng() % 10) < density ? 255 : 0;
+    }
+    expect_same_as_opencv(m, "noise seed " + std::to_string(seed));
+  }
+}
+
+TEST(ComponentLabeller, NumbersObjectsInRasterOrderOfFirstPixel) {
+  cv::Mat m = cv::Mat::zeros(20, 20, CV_8UC1);
+  m.at<std::uint8_t>(5, 15) = 255;                                  // first in raster order
+  cv::rectangle(m, cv::Rect(2, 8, 4, 4), cv::Scalar(255), cv::FILLED);  // second
+  m.at<std::uint8_t>(6, 16) = 255;  // diagonal neighbour of the first: same object
+  ComponentLabeller labeller(20, 20);
+  const auto set = labeller.process(view_of(m));
+  ASSERT_EQ(set.objects.size(), 2u);
+  EXPECT_EQ(set.objects[0].area_px, 2);
+  EXPECT_EQ(set.objects[0].top_px, 5);
+  EXPECT_EQ(set.objects[1].area_px, 16);
+}
+
+TEST(ComponentLabeller, HandlesEmptyFullAndUShapes) {
+  cv::Mat empty = cv::Mat::zeros(48, 64, CV_8UC1);
+  ComponentLabeller labeller(64, 48);
+  EXPECT_TRUE(labeller.process(view_of(empty)).objects.empty());
+
+  cv::Mat full(48, 64, CV_8UC1, cv::Scalar(255));
+  auto set = labeller.process(view_of(full));
+  ASSERT_EQ(set.objects.size(), 1u);
+  EXPECT_EQ(set.objects[0].area_px, 48 * 64);
+  EXPECT_DOUBLE_EQ(set.objects[0].centroid_u_px, 31.5);
+
+  // A U whose arms only meet at the bottom: merged late, must be one object.
+  cv::Mat u = cv::Mat::zeros(30, 30, CV_8UC1);
+  cv::rectangle(u, cv::Rect(2, 2, 3, 20), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(u, cv::Rect(20, 2, 3, 20), cv::Scalar(255), cv::FILLED);
+  cv::rectangle(u, cv::Rect(2, 21, 21, 3), cv::Scalar(255), cv::FILLED);
+  expect_same_as_opencv(u, "U");
+  EXPECT_EQ(labeller.process(view_of(u)).objects.size(), 1u);
+  expect_same_as_opencv(cv::Mat(1, 1, CV_8UC1, cv::Scalar(255)), "1x1");
+  expect_same_as_opencv(cv::Mat(1, 37, CV_8UC1, cv::Scalar(255)), "1x37");
+}
+
+TEST(ComponentLabeller, ReusesBuffersAcrossSizes) {
+  ComponentLabeller labeller(64, 48);
+  const cv::Mat big = otsu_mask(testing::random_object_frame(1280, 720, 8, 3));
+  const cv::Mat small = otsu_mask(testing::random_object_frame(320, 240, 8, 4));
+  // Growing past reserve() is allowed (once) and stays correct.
+  expect_same_as_opencv(big, "big");
+  const auto n_big = labeller.process(view_of(big)).objects.size();
+  const auto n_small = labeller.process(view_of(small)).objects.size();
+  EXPECT_EQ(labeller.process(view_of(big)).objects.size(), n_big);
+  EXPECT_EQ(labeller.process(view_of(small)).objects.size(), n_small);
+}
+
+}  // namespace
+}  // namespace tgboa::vision

@@ -1,0 +1,81 @@
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "support/synthetic_frames.hpp"
+#include "tgboa/core/image_buffer.hpp"
+#include "tgboa/vision/otsu.hpp"
+
+namespace tgboa::vision {
+namespace {
+
+core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
+
+void expect_same_as_opencv(const cv::Mat& gray, Polarity polarity, const std::string& what) {
+  cv::Mat expected;
+  const double t_cv = cv::threshold(gray, expected, 0, 255,
+                                    (polarity == Polarity::kBright ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) |
+                                        cv::THRESH_OTSU);
+  core::ImageBuffer mask(gray.cols, gray.rows);
+  Binarizer b(polarity);
+  const int t = b.process(view_of(gray), mask);
+  ASSERT_EQ(t, static_cast<int>(t_cv)) << what;
+  const cv::Mat ours(gray.rows, gray.cols, CV_8UC1, mask.data());
+  ASSERT_EQ(cv::countNonZero(ours != expected), 0) << what;
+}
+
+TEST(Otsu, MatchesOpenCvOnSeededObjectFrames) {
+  for (std::uint32_t seed = 1; seed <= 60; ++seed) {
+    const cv::Mat f = testing::random_object_frame(320 + static_cast<int>(seed % 7) * 13, 240 + static_cast<int>(seed % 5) * 7,
+                                                   1 + static_cast<int>(seed % 9), seed);
+    expect_same_as_opencv(f, seed % 2 ? Polarity::kBright : Polarity::kDark, "seed " + std::to_string(seed));
+  }
+}
+
+TEST(Otsu, MatchesOpenCvOnArbitraryHistograms) {
+  // Random images with random histogram shapes, including narrow and multi-modal ones.
+  std::mt19937 rng(1234);
+  for (int n = 0; n < 200; ++n) {
+    const int w = 1 + static_cast<int>(rng() % 200);
+    const int h = 1 + static_cast<int>(rng() % 120);
+    const int lo = static_cast<int>(rng() % 256);
+    const int hi = lo + static_cast<int>(rng() % (256 - lo));
+    std::uniform_int_distribution<int> a(lo, hi);
+    std::uniform_int_distribution<int> b(0, 255);
+    cv::Mat m(h, w, CV_8UC1);
+    const int mix = static_cast<int>(rng() % 4);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(static_cast<int>(rng() % 4) < mix ? b(rng) : a(rng));
+    }
+    expect_same_as_opencv(m, Polarity::kBright, "case " + std::to_string(n));
+  }
+}
+
+TEST(Otsu, HonoursStrideOfARoi) {
+  const cv::Mat big = testing::random_object_frame(640, 480, 5, 77);
+  const cv::Mat roi = big(cv::Rect(13, 7, 301, 203));  // not continuous
+  ASSERT_FALSE(roi.isContinuous());
+  expect_same_as_opencv(roi, Polarity::kBright, "roi");
+}
+
+TEST(Otsu, FlatImagesGiveZeroAndAnAllOneClassMask) {
+  for (const int level : {0, 128, 255}) {
+    cv::Mat flat(48, 64, CV_8UC1, cv::Scalar(level));
+    expect_same_as_opencv(flat, Polarity::kBright, "flat " + std::to_string(level));
+  }
+  Histogram empty{};
+  EXPECT_EQ(otsu_threshold(empty), 0);
+}
+
+TEST(Otsu, DarkPolarityIsTheComplement) {
+  const cv::Mat f = testing::random_object_frame(160, 120, 4, 5);
+  core::ImageBuffer bright(160, 120);
+  core::ImageBuffer dark(160, 120);
+  Binarizer(Polarity::kBright).process(view_of(f), bright);
+  Binarizer(Polarity::kDark).process(view_of(f), dark);
+  for (std::size_t i = 0; i < 160 * 120; ++i) ASSERT_EQ(bright.data()[i] ^ dark.data()[i], 0xFF);
+}
+
+}  // namespace
+}  // namespace tgboa::vision
