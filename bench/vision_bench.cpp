@@ -11,7 +11,7 @@
 #include <map>
 #include <vector>
 
-#include "alloc_counter.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 

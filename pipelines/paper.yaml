@@ -23,3 +23,55 @@ plan:
   hysteresis_rad: 0.05
   waypoint_count: 5    # section 3.1: five points ...
   hold_s: 5.0          # ... each held 5 s, 25 s in all
+
+reference:
+  mode: steps          # section 3.1: each point P_c + (i/5) v held for plan.hold_s (smooth: minimum-jerk moves)
+  move_s: 3.0          # smooth mode only: minimum-jerk move to each point, then hold for the rest of hold_s
+  yaw_rad: 0.0         # psi_ref; the paper keeps yaw at 0
+
+vehicle:               # Table 2 (F-450)
+  mass_kg: 1.3
+  arm_length_m: 0.233
+  jx_kg_m2: 8.825e-3
+  jy_kg_m2: 8.825e-3
+  jz_kg_m2: 14.39e-3
+  jr_kg_m2: 104.0e-6   # rotor inertia, gyroscopic term (11)
+  gravity_m_s2: 9.81
+  thrust_coeff_n_s2: 52.5e-6   # b: F_i = b w_i^2
+  drag_coeff_n_m_s2: 1.15e-6   # c: yaw torque c (-w1^2 + w2^2 - w3^2 + w4^2)
+  rotor_speed_min_rad_s: 0.0   # not in the paper; hover is 246 rad/s
+  rotor_speed_max_rad_s: 400.0 # not in the paper; thrust/weight 2.6
+  motor_time_constant_s: 0.0   # no motor lag, as in the paper
+  attitude_kinematics: small_angle   # (12): Theta_dot = Omega (9 reduced to I); "full" integrates (9)
+
+control:               # PI-like backstepping, sections 2.4.2-2.4.5; gains from poles -a, -b: k = a + b, k0 = a b
+  z1: {k: 2.91, k0: 0.029}     # (17) poles -2.9, -0.01
+  z2: {k: 9.0, k0: 8.0}        # (20) poles -8, -1
+  x1: {k: 2.31, k0: 0.023}     # (24) poles -2.3, -0.01
+  x2: {k: 4.5, k0: 2.0}        # (27) poles -4, -0.5
+  theta1: {k: 17.0, k0: 16.0}  # (29) poles -16, -1
+  theta2: {k: 62.0, k0: 120.0} # (32) poles -60, -2
+  y1: {k: 2.31, k0: 0.023}     # (35) poles -2.3, -0.01
+  y2: {k: 4.5, k0: 2.0}        # (38) poles -4, -0.5
+  phi1: {k: 17.0, k0: 16.0}    # (40) poles -16, -1
+  phi2: {k: 62.0, k0: 120.0}   # (43) poles -60, -2
+  psi1: {k: 3.1, k0: 0.3}      # (46) poles -3, -0.1
+  psi2: {k: 12.5, k0: 6.0}     # (49) poles -12, -0.5
+  max_tilt_rad: 0.35           # limits below are not in the paper (docs/controller.md)
+  max_angular_rate_rad_s: 3.0
+  max_horizontal_speed_m_s: 2.5
+  max_vertical_speed_m_s: 1.5
+  min_thrust_ratio: 0.2        # u1 >= 0.2 m g: (27) and (38) divide by u1
+  max_thrust_ratio: 2.0
+  min_cosine: 0.5              # no division by |cos| < 0.5
+  derivative_filter_s: 0.005   # filtered derivatives of the virtual controls
+  integral_band_m: 0.05        # position integrators see e clipped to +/- 5 cm
+  integral_band_m_s: 0.1       # velocity integrators see e clipped to +/- 0.1 m/s
+
+simulation:
+  step_s: 0.001                # 1 kHz control, RK4 at the same step
+  substeps: 1
+  wind_force_n: [0.0, 0.0, 0.0]
+  model_mass_scale: 1.0        # simulated mass / controller's mass
+  initial_position_m: [0.0, 0.0, 0.0]   # P_c
+  settle_tolerance_m: 0.05     # "reached" = within 5 cm until the next waypoint

@@ -13,6 +13,12 @@ add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_p
 target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_options ${OpenCV_LIBS})
 target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})
 
+# Replaces global operator new/delete with counting versions: link it only
+# into binaries that measure allocations.
+add_library(tgboa_alloc_counter STATIC support/alloc_counter.cpp)
+target_link_libraries(tgboa_alloc_counter PUBLIC tgboa_options)
+target_include_directories(tgboa_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+
 tgboa_add_test(core_test SOURCES core/params_test.cpp LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
                vision/correlator_test.cpp LIBS tgboa_vision ${OpenCV_LIBS} LABELS unit)
@@ -23,3 +29,9 @@ add_dependencies(app_test tgboa)
 
 add_executable(tgboa_make_samples support/make_samples.cpp)
 target_link_libraries(tgboa_make_samples PRIVATE tgboa_test_support)
+tgboa_add_test(dynamics_test SOURCES dynamics/quadrotor_model_test.cpp LIBS tgboa_dynamics LABELS unit)
+tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metrics_test.cpp control/closed_loop_test.cpp
+               LIBS tgboa_control tgboa_plan tgboa_alloc_counter LABELS unit)
+tgboa_add_test(reference_test SOURCES plan/reference_test.cpp LIBS tgboa_plan tgboa_alloc_counter LABELS unit)
+tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
+add_dependencies(simulate_cli_test tgboa)

@@ -4,6 +4,11 @@ add_library(tgboa_app_lib STATIC profile.cpp image_io.cpp overlay.cpp analyze_co
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_plan CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(tgboa_app_lib PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# `tgboa simulate`: the controller on the quadrotor model (paper 2.4, 3); runs tools/plot_flight.py for --plot.
+target_sources(tgboa_app_lib PRIVATE simulate_command.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_control tgboa_dynamics)
+target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+
 add_executable(tgboa main.cpp)
 target_link_libraries(tgboa PRIVATE tgboa_app_lib)
 set_target_properties(tgboa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

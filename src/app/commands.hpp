@@ -44,6 +44,7 @@ class CommandRegistry {
 };
 
 void add_analyze_command(CLI::App& app, CommandRegistry& registry);
+void add_simulate_command(CLI::App& app, CommandRegistry& registry);
 void add_params_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace tgboa::app

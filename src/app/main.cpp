@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "tgboa 0.1.0");
   tgboa::app::CommandRegistry registry;
   tgboa::app::add_analyze_command(app, registry);
+  tgboa::app::add_simulate_command(app, registry);
   tgboa::app::add_params_command(app, registry);
   // Further subcommands register here.
 

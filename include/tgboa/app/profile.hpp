@@ -5,7 +5,11 @@
 
 #include <string>
 
+#include "tgboa/control/controller_params.hpp"
+#include "tgboa/dynamics/simulation_params.hpp"
+#include "tgboa/dynamics/vehicle_params.hpp"
 #include "tgboa/plan/plan_params.hpp"
+#include "tgboa/plan/reference_params.hpp"
 #include "tgboa/vision/vision_params.hpp"
 
 namespace tgboa::app {
@@ -14,17 +18,29 @@ struct Profile {
   plan::CameraParams camera;
   vision::VisionParams vision;
   plan::PlanParams plan;
+  plan::ReferenceParams reference;
+  dynamics::VehicleParams vehicle;
+  control::ControllerParams control;
+  dynamics::SimulationParams simulation;
 
   template <class V>
   void visit(V& v) {
     v.section("camera", camera, "Pinhole camera model of DESIGN.md; the camera looks along body x (FLU).");
     v.section("vision", vision, "Binarisation, connected components and region correlation (paper section 2.2).");
     v.section("plan", plan, "Trajectory generation and region selection (paper section 2.3).");
+    v.section("reference", reference, "How a plan becomes the controller's reference (paper section 3.1).");
+    v.section("vehicle", vehicle, "Quadrotor model of section 2.4.1 with Table 2's parameters (F-450).");
+    v.section("control", control, "PI-like backstepping controller of sections 2.4.2-2.4.5 (docs/controller.md).");
+    v.section("simulation", simulation, "Closed-loop simulation (`tgboa simulate`): step and disturbances.");
   }
   void validate() const {
     camera.validate();
     vision.validate();
     plan.validate();
+    reference.validate();
+    vehicle.validate();
+    control.validate();
+    simulation.validate();
   }
 };
 

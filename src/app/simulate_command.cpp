@@ -1,0 +1,434 @@
+// `tgboa simulate (--vector X,Y,Z | --plan FILE | --chain V1 V2 ...) [--mode steps|smooth]
+//                 [--duration S] [--config FILE] [--csv OUT.csv] [--plot OUT.png]`
+// Flies the paper's controller (section 2.4) on the Newton-Euler model along
+// a TGBOA reference (section 3) and reports how well it tracked: per-waypoint
+// settling, overshoot and steady-state error, RMS error, peak tilt, rotor
+// saturation, and the speed of the simulation itself.
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <iterator>
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "commands.hpp"
+#include "tgboa/app/profile.hpp"
+#include "tgboa/control/backstepping_controller.hpp"
+#include "tgboa/control/tracking_metrics.hpp"
+#include "tgboa/core/param_docs.hpp"
+#include "tgboa/dynamics/quadrotor_model.hpp"
+#include "tgboa/plan/reference_plan.hpp"
+#include "tgboa/plan/reference_queue.hpp"
+
+#ifndef TGBOA_TOOLS_DIR
+#define TGBOA_TOOLS_DIR "tools"
+#endif
+
+namespace tgboa::app {
+
+namespace {
+
+constexpr double kMaxDurationS = 1e5;
+constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
+
+struct SimulateOptions {
+  std::string vector;
+  std::string plan_file;
+  std::vector<std::string> chain;
+  std::string mode;
+  double duration_s = std::numeric_limits<double>::quiet_NaN();
+  std::string config;
+  std::string csv;
+  std::string plot;
+};
+
+nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json number_or_null(double value) {
+  if (std::isfinite(value)) return value;
+  return nullptr;
+}
+
+// "X,Y,Z" -> vector; UsageError naming the flag otherwise.
+Eigen::Vector3d parse_vector(const std::string& text, const std::string& flag) {
+  Eigen::Vector3d v;
+  std::istringstream in(text);
+  std::string item;
+  int n = 0;
+  while (std::getline(in, item, ',')) {
+    if (n >= 3) break;
+    std::size_t used = 0;
+    double value = 0.0;
+    try {
+      value = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && item[used] == ' ') ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(value) || std::abs(value) > 1e6) {
+      throw UsageError(fmt::format("{}: '{}' is not a vector X,Y,Z of finite numbers in metres", flag, text));
+    }
+    v[n++] = value;
+  }
+  if (n != 3 || std::getline(in, item)) {
+    throw UsageError(fmt::format("{}: '{}' is not a vector X,Y,Z (three comma-separated numbers)", flag, text));
+  }
+  return v;
+}
+
+Eigen::Vector3d json_vec3(const nlohmann::json& j, const std::string& what) {
+  if (!j.is_array() || j.size() != 3) throw UsageError(what + ": expected [x, y, z]");
+  Eigen::Vector3d v;
+  for (std::size_t i = 0; i < 3; ++i) {
+    if (!j[i].is_number()) throw UsageError(what + ": expected [x, y, z] of numbers");
+    v[static_cast<Eigen::Index>(i)] = j[i].get<double>();
+    if (!std::isfinite(v[static_cast<Eigen::Index>(i)])) throw UsageError(what + ": not finite");
+  }
+  return v;
+}
+
+// The first JSON object of `tgboa analyze --json` output (one per line).
+plan::ReferencePlan read_plan_file(const std::string& path, const plan::PlanParams& defaults) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("--plan: " + path + ": cannot open for reading");
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.find_first_not_of(" \t\r") != std::string::npos) break;
+  }
+  if (line.find_first_not_of(" \t\r") == std::string::npos) throw UsageError("--plan: " + path + ": no JSON object in the file");
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(line);
+  } catch (const nlohmann::json::exception& e) {
+    throw UsageError("--plan: " + path + ": line 1 is not JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw UsageError("--plan: " + path + ": line 1 is not a JSON object");
+  const auto traj = j.find("trajectory");
+  const auto selected = j.find("selected");
+  const bool hold = traj == j.end() || traj->is_null() || (selected != j.end() && selected->is_null());
+  if (hold) return plan::ReferencePlan::hold();
+  if (!traj->is_object()) throw UsageError("--plan: " + path + ": \"trajectory\" must be an object or null");
+  const std::string where = "--plan: " + path + ": trajectory.";
+  plan::ReferencePlan p;
+  p.kind = plan::ReferencePlan::Kind::kTrajectory;
+  p.region = traj->value("region", 0);
+  if (!traj->contains("vector_m")) throw UsageError(where + "vector_m is missing");
+  p.vector_m = json_vec3(traj->at("vector_m"), where + "vector_m");
+  const Eigen::Vector3d origin =
+      traj->contains("origin_m") ? json_vec3(traj->at("origin_m"), where + "origin_m") : Eigen::Vector3d::Zero();
+  p.hold_s = defaults.hold_s;
+  if (traj->contains("hold_s")) {
+    const auto& h = traj->at("hold_s");
+    if (!h.is_number() || !(h.get<double>() > 0.0) || h.get<double>() > 3600.0) {
+      throw UsageError(where + "hold_s must be a number in (0, 3600]");
+    }
+    p.hold_s = h.get<double>();
+  }
+  if (traj->contains("waypoints_m")) {
+    const auto& w = traj->at("waypoints_m");
+    if (!w.is_array() || w.empty() || w.size() > static_cast<std::size_t>(plan::kMaxWaypoints)) {
+      throw UsageError(fmt::format("{}waypoints_m must be a list of 1..{} points", where, plan::kMaxWaypoints));
+    }
+    p.waypoint_count = static_cast<int>(w.size());
+    for (std::size_t i = 0; i < w.size(); ++i) {
+      // Offsets from the plan's origin: the controller flies them from wherever the vehicle is.
+      p.waypoints_m[i] = json_vec3(w[i], fmt::format("{}waypoints_m[{}]", where, i)) - origin;
+    }
+  } else {
+    p = plan::ReferencePlan::from_vector(p.vector_m, defaults.waypoint_count, p.hold_s, p.region);
+  }
+  return p;
+}
+
+nlohmann::json plan_json(const plan::ReferencePlan& p, double start_s) {
+  nlohmann::json j;
+  j["kind"] = p.kind == plan::ReferencePlan::Kind::kHold ? "hold" : "trajectory";
+  j["start_s"] = start_s;
+  if (p.kind == plan::ReferencePlan::Kind::kTrajectory) {
+    j["region"] = p.region;
+    j["vector_m"] = vec_json(p.vector_m);
+    j["waypoint_count"] = p.waypoint_count;
+    j["hold_s"] = p.hold_s;
+  }
+  return j;
+}
+
+// Buffered CSV output: formatting happens in the loop, writes in 1 MiB chunks.
+class CsvWriter {
+ public:
+  explicit CsvWriter(const std::string& path) : out_(path, std::ios::binary) {
+    if (!out_) throw UsageError("--csv: " + path + ": cannot open for writing");
+    buffer_.reserve(kChunk + 4096);
+    buffer_ +=
+        "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,x_ref,y_ref,z_ref,psi_ref,vx_ref,vy_ref,vz_ref,u1,u2,u3,u4,w1,w2,w3,"
+        "w4,phi_d,theta_d,saturated,waypoint\n";
+  }
+  void row(double t, const dynamics::State& s, const control::TrackingReference& r,
+           const control::BacksteppingController::Output& c, const Eigen::Vector4d& w, bool saturated) {
+    const auto& x = s.vec;
+    fmt::format_to(std::back_inserter(buffer_),
+                   "{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+                   "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
+                   "{:.6g},{:.6g},{:.6g},{:.6g},{:d},{:d}\n",
+                   t, x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], r.position_m.x(),
+                   r.position_m.y(), r.position_m.z(), r.yaw_rad, r.velocity_m_s.x(), r.velocity_m_s.y(),
+                   r.velocity_m_s.z(), c.u[0], c.u[1], c.u[2], c.u[3], w[0], w[1], w[2], w[3], c.roll_d_rad,
+                   c.pitch_d_rad, saturated ? 1 : 0, r.waypoint_index);
+    if (buffer_.size() >= kChunk) flush();
+  }
+  void close() {
+    flush();
+    out_.close();
+    if (!out_) throw std::runtime_error("CSV write failed");
+  }
+
+ private:
+  static constexpr std::size_t kChunk = 1 << 20;
+  void flush() {
+    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    buffer_.clear();
+  }
+  std::ofstream out_;
+  std::string buffer_;
+};
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char ch : s) {
+    if (ch == '\'') {
+      out += "'\\''";
+    } else {
+      out += ch;
+    }
+  }
+  return out + "'";
+}
+
+void run_plot(const std::string& csv_path, const std::string& png_path, const std::string& title) {
+  const char* script_env = std::getenv("TGBOA_PLOT_SCRIPT");
+  const char* python_env = std::getenv("TGBOA_PYTHON");
+  const std::string script = script_env != nullptr ? script_env : std::string(TGBOA_TOOLS_DIR) + "/plot_flight.py";
+  const std::string python = python_env != nullptr ? python_env : "python3";
+  if (!std::filesystem::exists(script)) throw std::runtime_error("--plot: plot script not found: " + script);
+  const std::string cmd = shell_quote(python) + " " + shell_quote(script) + " " + shell_quote(csv_path) + " " +
+                          shell_quote(png_path) + " --title " + shell_quote(title);
+  const int rc = std::system(cmd.c_str());
+  if (rc != 0) throw std::runtime_error(fmt::format("--plot: '{}' failed (status {})", cmd, rc));
+}
+
+int run_simulate(const SimulateOptions& opt) {
+  Profile profile = load_profile(opt.config);
+
+  const int sources = (!opt.vector.empty() ? 1 : 0) + (!opt.plan_file.empty() ? 1 : 0) + (!opt.chain.empty() ? 1 : 0);
+  if (sources != 1) throw UsageError("simulate: give exactly one of --vector, --plan or --chain");
+  if (opt.mode == "steps") {
+    profile.reference.mode = plan::ReferenceMode::kSteps;
+  } else if (opt.mode == "smooth") {
+    profile.reference.mode = plan::ReferenceMode::kSmooth;
+  } else if (!opt.mode.empty()) {
+    throw UsageError("--mode: '" + opt.mode + "' is not one of: steps, smooth");
+  }
+
+  std::vector<plan::ReferencePlan> plans;
+  std::string title;
+  if (!opt.vector.empty()) {
+    const Eigen::Vector3d v = parse_vector(opt.vector, "--vector");
+    plans.push_back(plan::ReferencePlan::from_vector(v, profile.plan.waypoint_count, profile.plan.hold_s));
+    title = fmt::format("f = P_c + t ({:g}, {:g}, {:g})", v.x(), v.y(), v.z());
+  } else if (!opt.plan_file.empty()) {
+    plans.push_back(read_plan_file(opt.plan_file, profile.plan));
+    const auto& p = plans.back();
+    title = p.kind == plan::ReferencePlan::Kind::kHold
+                ? std::string("hold (no free region)")
+                : fmt::format("R{}: ({:g}, {:g}, {:g})", p.region, p.vector_m.x(), p.vector_m.y(), p.vector_m.z());
+  } else {
+    for (const auto& text : opt.chain) {
+      const Eigen::Vector3d v = parse_vector(text, "--chain");
+      plans.push_back(plan::ReferencePlan::from_vector(v, profile.plan.waypoint_count, profile.plan.hold_s));
+      title += (title.empty() ? "chain " : " -> ") + fmt::format("({:g}, {:g}, {:g})", v.x(), v.y(), v.z());
+    }
+  }
+
+  double plans_s = 0.0;
+  for (const auto& p : plans) plans_s += p.duration_s();
+  const double duration_s =
+      std::isnan(opt.duration_s) ? (plans_s > 0.0 ? plans_s : profile.plan.waypoint_count * profile.plan.hold_s)
+                                 : opt.duration_s;
+  if (!(duration_s > 0.0) || duration_s > kMaxDurationS) {
+    throw UsageError(fmt::format("--duration: {} is out of range (0, {}] s", duration_s, kMaxDurationS));
+  }
+  if (!opt.plot.empty() && opt.plot == opt.csv) throw UsageError("--plot and --csv must be different files");
+
+  const dynamics::SimulationParams& sim = profile.simulation;
+  dynamics::VehicleParams simulated = profile.vehicle;
+  simulated.mass_kg *= sim.model_mass_scale;
+  try {
+    simulated.validate();
+  } catch (const core::ConfigError& e) {
+    throw core::ConfigError("simulation.model_mass_scale", std::string("the scaled vehicle is invalid: ") + e.what());
+  }
+
+  // The CSV goes to --csv, or to a temporary file when only --plot wants it.
+  std::string csv_path = opt.csv;
+  std::filesystem::path temp_csv;
+  if (csv_path.empty() && !opt.plot.empty()) {
+    temp_csv = std::filesystem::temp_directory_path() /
+               fmt::format("tgboa-simulate-{}-{}.csv", static_cast<long long>(::getpid()),
+                           std::chrono::steady_clock::now().time_since_epoch().count());
+    csv_path = temp_csv.string();
+  }
+  std::unique_ptr<CsvWriter> csv;
+  if (!csv_path.empty()) csv = std::make_unique<CsvWriter>(csv_path);
+
+  const Eigen::Vector3d p0(sim.initial_position_m[0], sim.initial_position_m[1], sim.initial_position_m[2]);
+  dynamics::QuadrotorModel model(simulated);
+  model.reset(dynamics::State::at_rest(p0));
+  model.set_external_force(Eigen::Vector3d(sim.wind_force_n[0], sim.wind_force_n[1], sim.wind_force_n[2]));
+  control::BacksteppingController controller(profile.vehicle, profile.control, sim.step_s);
+  plan::ReferenceQueue queue(profile.reference);
+  queue.hold_at(p0);
+  control::TrackingMetrics metrics(sim.settle_tolerance_m);
+
+  nlohmann::json plans_json = nlohmann::json::array();
+  const long long steps = static_cast<long long>(std::ceil(duration_s / sim.step_s - 1e-9));
+  std::size_t next_plan = 0;
+  double next_plan_s = 0.0;
+  bool saturated = false;
+  double sim_wall_s = 0.0;
+  double diverged_at_s = std::numeric_limits<double>::quiet_NaN();
+  using Clock = std::chrono::steady_clock;
+  const auto wall_start = Clock::now();
+  for (long long i = 0; i < steps; ++i) {
+    const auto t0 = Clock::now();
+    const double t = static_cast<double>(i) * sim.step_s;
+    if (next_plan < plans.size() && t >= next_plan_s - 1e-9) {
+      // A new plan starts from where the vehicle is (Figure 12's chain).
+      plan::ReferenceQueue::Start start;
+      start.position_m = model.state().position_m();
+      start.velocity_m_s = model.state().velocity_m_s();
+      start.yaw_rad = model.state().yaw_rad();
+      queue.start_plan(plans[next_plan], t, start);
+      plans_json.push_back(plan_json(plans[next_plan], t));
+      plans_json.back()["origin_m"] = vec_json(start.position_m);
+      next_plan_s = t + plans[next_plan].duration_s();
+      ++next_plan;
+    }
+    const control::TrackingReference ref = queue.sample(t);
+    const auto out = controller.compute(model.state(), ref, model.relative_rotor_speed_rad_s(), saturated);
+    const dynamics::State before = model.state();
+    const auto status = model.step(out.u, sim.step_s, sim.substeps);
+    sim_wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    if (csv) csv->row(t, before, ref, out, model.rotor_speeds_rad_s(), status.saturated);
+    if (!status.finite) {
+      diverged_at_s = t;
+      break;
+    }
+    saturated = status.saturated;
+    metrics.update(t + sim.step_s, sim.step_s, model.state().position_m(), model.state().euler_rad(), ref,
+                   status.saturated);
+  }
+  const double end_s = std::isnan(diverged_at_s) ? static_cast<double>(steps) * sim.step_s : diverged_at_s;
+  metrics.finish(end_s);
+  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  if (csv) csv->close();
+
+  if (!std::isnan(diverged_at_s)) {
+    if (!temp_csv.empty()) std::filesystem::remove(temp_csv);
+    throw std::runtime_error(
+        fmt::format("simulation diverged: the state became non-finite at t = {:.3f} s (check the gains and limits)",
+                    diverged_at_s));
+  }
+  if (metrics.saturation_s() > 0.0) {
+    std::fprintf(stderr,
+                 "tgboa simulate: warning: the controller asked for more than the motors give (rotor speeds outside "
+                 "[%g, %g] rad/s) for %.3f s, first at t = %.3f s\n",
+                 simulated.rotor_speed_min_rad_s, simulated.rotor_speed_max_rad_s, metrics.saturation_s(),
+                 metrics.first_saturation_s());
+  }
+
+  nlohmann::json waypoints = nlohmann::json::array();
+  double worst_settling_s = 0.0;
+  bool all_settled = true;
+  for (int i = 0; i < metrics.waypoint_count(); ++i) {
+    const auto& w = metrics.waypoint(i);
+    if (w.index < 0) continue;  // hovering with no plan
+    const bool settled = !std::isnan(w.settling_s);
+    all_settled = all_settled && settled;
+    if (settled) worst_settling_s = std::max(worst_settling_s, w.settling_s);
+    waypoints.push_back({{"index", w.index},
+                         {"target_m", vec_json(w.target_m)},
+                         {"start_s", w.start_s},
+                         {"end_s", w.end_s},
+                         {"settled", settled},
+                         {"settling_s", number_or_null(w.settling_s)},
+                         {"overshoot_m", w.overshoot_m},
+                         {"overshoot_percent", w.step_m > 0.0 ? 100.0 * w.overshoot_m / w.step_m : 0.0},
+                         {"steady_state_error_m", w.steady_state_error_m}});
+  }
+
+  if (!opt.plot.empty()) run_plot(csv_path, opt.plot, title);
+  if (!temp_csv.empty()) std::filesystem::remove(temp_csv);
+
+  nlohmann::json j;
+  j["command"] = "simulate";
+  j["mode"] = profile.reference.mode == plan::ReferenceMode::kSteps ? "steps" : "smooth";
+  j["plans"] = plans_json;
+  j["simulated_s"] = end_s;
+  j["steps"] = steps;
+  j["step_s"] = sim.step_s;
+  j["tolerance_m"] = sim.settle_tolerance_m;
+  j["waypoints"] = waypoints;
+  j["all_settled"] = all_settled;
+  j["worst_settling_s"] = waypoints.empty() ? nlohmann::json(nullptr) : nlohmann::json(worst_settling_s);
+  j["rms_error_m"] = metrics.rms_error_m();
+  j["peak_tilt_rad"] = metrics.peak_tilt_rad();
+  j["peak_tilt_deg"] = metrics.peak_tilt_rad() * kRadToDeg;
+  j["saturation_s"] = metrics.saturation_s();
+  j["final_position_m"] = vec_json(model.state().position_m());
+  j["wall_s"] = wall_s;
+  j["sim_wall_s"] = sim_wall_s;
+  j["sim_s_per_wall_s"] = sim_wall_s > 0.0 ? nlohmann::json(end_s / sim_wall_s) : nlohmann::json(nullptr);
+  j["csv"] = opt.csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(opt.csv);
+  j["plot"] = opt.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(opt.plot);
+  j["settings"] = {{"plan", core::params_to_json(profile.plan)},
+                   {"reference", core::params_to_json(profile.reference)},
+                   {"vehicle", core::params_to_json(profile.vehicle)},
+                   {"control", core::params_to_json(profile.control)},
+                   {"simulation", core::params_to_json(profile.simulation)}};
+  std::cout << j.dump() << "\n";
+  std::cout.flush();
+  return std::cout ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+void add_simulate_command(CLI::App& app, CommandRegistry& registry) {
+  auto opt = std::make_shared<SimulateOptions>();
+  CLI::App* sub = app.add_subcommand(
+      "simulate", "Fly the PI-like backstepping controller on the quadrotor model along a TGBOA reference");
+  sub->add_option("--vector", opt->vector, "Trajectory vector v = X,Y,Z in metres (body FLU), flown from P_c");
+  sub->add_option("--plan", opt->plan_file,
+                  "A `tgboa analyze --json` output file; the first line's plan is flown (hold when none was selected)");
+  sub->add_option("--chain", opt->chain,
+                  "Several vectors flown one after the other, each from where the previous ended (Figure 12)");
+  sub->add_option("--mode", opt->mode, "steps (the paper's held points) or smooth (minimum-jerk); default: profile");
+  sub->add_option("--duration", opt->duration_s, "Simulated seconds (default: the plans' total, 25 s per vector)");
+  sub->add_option("--config", opt->config, "YAML run profile (default: built-in, = pipelines/paper.yaml)");
+  sub->add_option("--csv", opt->csv, "Write one row per control step to this CSV file");
+  sub->add_option("--plot", opt->plot, "Draw a Figure-7-like picture to this PNG (tools/plot_flight.py)");
+  registry.add(sub, [opt] { return run_simulate(*opt); });
+}
+
+}  // namespace tgboa::app

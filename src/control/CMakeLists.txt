@@ -1,0 +1,2 @@
+add_library(tgboa_control STATIC pi_gains.cpp controller_params.cpp backstepping_controller.cpp tracking_metrics.cpp)
+target_link_libraries(tgboa_control PUBLIC tgboa_dynamics)
