@@ -15,6 +15,7 @@ vision:
   grid_rows: 4         # 4 x 4 cells: R1 (central 2 x 2) + R2..R13
   grid_cols: 4
   overlap_tolerance_px: 0   # free iff A = 0 (eq. 1)
+  min_contrast_levels: 0    # paper: Otsu's split is always taken, even of a uniform scene
 
 plan:
   distance_m: 10.0     # x_k of Tables 3-5

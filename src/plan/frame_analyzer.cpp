@@ -15,7 +15,7 @@ FrameAnalyzer::FrameAnalyzer(const vision::VisionParams& vision, const CameraPar
     : vision_params_(vision),
       camera_params_(camera),
       plan_params_(plan),
-      binarizer_(vision.polarity),
+      binarizer_(vision),
       correlator_(vision) {}
 
 void FrameAnalyzer::prepare(int width_px, int height_px) {

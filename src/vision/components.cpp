@@ -38,15 +38,22 @@ inline void extract_row_runs(const std::uint8_t* row, int width, std::int32_t y,
 
 }  // namespace
 
-void ComponentLabeller::reserve(int max_width_px, int max_height_px) {
+void ComponentLabeller::reserve(int max_width_px, int max_height_px, std::size_t run_capacity) {
   // Worst case: alternating pixels, ceil(W/2) runs per row, one object each.
-  const std::size_t max_runs =
+  const std::size_t worst =
       static_cast<std::size_t>((max_width_px + 1) / 2) * static_cast<std::size_t>(std::max(max_height_px, 1));
-  runs_.resize(std::max(runs_.size(), max_runs));
-  parent_.resize(std::max(parent_.size(), max_runs));
-  accumulators_.resize(std::max(accumulators_.size(), max_runs));
-  objects_.reserve(max_runs);
+  const std::size_t runs = run_capacity == 0 ? worst : std::min(worst, run_capacity);
+  // Room for at least one full row of runs, which process() relies on.
+  grow_runs(std::max(runs, static_cast<std::size_t>((max_width_px + 1) / 2)));
   row_offsets_.reserve(static_cast<std::size_t>(max_height_px) + 1);
+}
+
+void ComponentLabeller::grow_runs(std::size_t at_least) {
+  if (runs_.size() >= at_least) return;
+  runs_.resize(at_least);
+  parent_.resize(at_least);
+  accumulators_.resize(at_least);
+  objects_.reserve(at_least);
 }
 
 std::int32_t ComponentLabeller::find_root(std::int32_t i) noexcept {
@@ -76,9 +83,8 @@ void ComponentLabeller::unite(std::int32_t a, std::int32_t b) noexcept {
 ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
   width_px_ = mask.width_px;
   height_px_ = mask.height_px;
-  const std::size_t need = static_cast<std::size_t>((mask.width_px + 1) / 2) * static_cast<std::size_t>(std::max(mask.height_px, 1));
-  if (runs_.size() < need) reserve(mask.width_px, mask.height_px);  // first frame of a larger size only
-
+  const auto row_max = static_cast<std::size_t>((mask.width_px + 1) / 2);
+  if (row_offsets_.capacity() < static_cast<std::size_t>(mask.height_px) + 1) ++growths_;
   row_offsets_.resize(static_cast<std::size_t>(mask.height_px) + 1);
   std::int32_t run_count = 0;
   std::int32_t prev_begin = 0;
@@ -86,6 +92,11 @@ ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
   for (int y = 0; y < mask.height_px; ++y) {
     const std::int32_t row_begin = run_count;
     row_offsets_[static_cast<std::size_t>(y)] = row_begin;
+    // A row adds at most ceil(W/2) runs; grow (rarely: noise) before writing.
+    if (static_cast<std::size_t>(run_count) + row_max > runs_.size()) {
+      ++growths_;
+      grow_runs(std::max(2 * runs_.size(), static_cast<std::size_t>(run_count) + row_max));
+    }
     extract_row_runs(mask.row(y), mask.width_px, y, runs_.data(), run_count);
     // Merge with the previous row's runs: two monotone cursors.
     std::int32_t p = prev_begin;

@@ -61,6 +61,24 @@ int otsu_threshold(const Histogram& histogram) noexcept {
   return max_val;
 }
 
+ClassMeans class_means(const Histogram& histogram, int threshold) noexcept {
+  double n_lo = 0, s_lo = 0, n_hi = 0, s_hi = 0;
+  for (int i = 0; i < 256; ++i) {
+    const auto h = static_cast<double>(histogram[static_cast<std::size_t>(i)]);
+    if (i <= threshold) {
+      n_lo += h;
+      s_lo += h * i;
+    } else {
+      n_hi += h;
+      s_hi += h * i;
+    }
+  }
+  ClassMeans m;
+  m.below = n_lo > 0 ? s_lo / n_lo : (n_hi > 0 ? s_hi / n_hi : 0.0);
+  m.above = n_hi > 0 ? s_hi / n_hi : m.below;
+  return m;
+}
+
 int otsu_threshold(const core::GrayView& gray) noexcept {
   Histogram h{};
   compute_histogram(gray, h);
@@ -71,6 +89,15 @@ int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noex
   compute_histogram(gray, histogram_);
   const int threshold = otsu_threshold(histogram_);
   mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
+  low_contrast_ = false;
+  if (min_contrast_levels_ > 0) {
+    const ClassMeans m = class_means(histogram_, threshold);
+    if (m.above - m.below < min_contrast_levels_) {
+      low_contrast_ = true;
+      std::memset(mask.data(), 0, static_cast<std::size_t>(gray.width_px) * static_cast<std::size_t>(gray.height_px));
+      return threshold;
+    }
+  }
   const auto t = static_cast<std::uint8_t>(threshold);
   // Branch-free compare so the compiler vectorises the row loop.
   const std::uint8_t on_above = polarity_ == Polarity::kBright ? 0xFF : 0x00;

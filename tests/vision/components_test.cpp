@@ -118,6 +118,22 @@ TEST(ComponentLabeller, HandlesEmptyFullAndUShapes) {
   expect_same_as_opencv(cv::Mat(1, 37, CV_8UC1, cv::Scalar(255)), "1x37");
 }
 
+TEST(ComponentLabeller, GrowsPastASmallRunCapacityAndStaysCorrect) {
+  ComponentLabeller labeller(640, 480, 64);
+  std::mt19937 rng(11);
+  cv::Mat noise(120, 160, CV_8UC1);
+  for (int y = 0; y < noise.rows; ++y) {
+    for (int x = 0; x < noise.cols; ++x) noise.at<std::uint8_t>(y, x) = (rng() % 2) ? 255 : 0;
+  }
+  cv::Mat l, s, c;
+  const int expected = cv::connectedComponentsWithStats(noise, l, s, c, 8, CV_32S) - 1;
+  EXPECT_EQ(static_cast<int>(labeller.process(view_of(noise)).objects.size()), expected);
+  EXPECT_GT(labeller.growths(), 0u);
+  const auto grown = labeller.growths();
+  EXPECT_EQ(static_cast<int>(labeller.process(view_of(noise)).objects.size()), expected);
+  EXPECT_EQ(labeller.growths(), grown);  // capacity kept: the second frame does not grow
+}
+
 TEST(ComponentLabeller, ReusesBuffersAcrossSizes) {
   ComponentLabeller labeller(64, 48);
   const cv::Mat big = otsu_mask(testing::random_object_frame(1280, 720, 8, 3));

@@ -6,6 +6,7 @@
 #include "support/synthetic_frames.hpp"
 #include "tgboa/core/image_buffer.hpp"
 #include "tgboa/vision/otsu.hpp"
+#include "tgboa/vision/region_grid.hpp"
 
 namespace tgboa::vision {
 namespace {
@@ -75,6 +76,23 @@ TEST(Otsu, DarkPolarityIsTheComplement) {
   Binarizer(Polarity::kBright).process(view_of(f), bright);
   Binarizer(Polarity::kDark).process(view_of(f), dark);
   for (std::size_t i = 0; i < 160 * 120; ++i) ASSERT_EQ(bright.data()[i] ^ dark.data()[i], 0xFF);
+}
+
+TEST(Otsu, ContrastFloorTurnsAUniformSceneIntoNoObjects) {
+  const vision::RegionGrid grid(320, 240, 4, 4);
+  const cv::Mat empty = testing::frame_with_objects_in(grid, {}, 9);  // background noise only
+  const cv::Mat busy = testing::frame_with_objects_in(grid, {1, 5}, 9);
+  core::ImageBuffer mask(320, 240);
+  Binarizer paper;  // no floor: Otsu splits the noise, about half the pixels become "objects"
+  paper.process(view_of(empty), mask);
+  EXPECT_GT(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 320 * 240 / 10);
+  Binarizer floor(Polarity::kBright, 40);
+  floor.process(view_of(empty), mask);
+  EXPECT_TRUE(floor.last_low_contrast());
+  EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 0);
+  floor.process(view_of(busy), mask);  // real objects are far above the floor
+  EXPECT_FALSE(floor.last_low_contrast());
+  EXPECT_GT(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 1000);
 }
 
 }  // namespace

@@ -50,14 +50,26 @@ struct ComponentSet {
 // Not thread-safe: one instance per stage thread.
 class ComponentLabeller {
  public:
-  ComponentLabeller() = default;
-  // Reserves every buffer for frames up to this size (allocates).
-  ComponentLabeller(int max_width_px, int max_height_px) { reserve(max_width_px, max_height_px); }
-  void reserve(int max_width_px, int max_height_px);
+  // Buffers are sized for up to this many runs per frame unless reserve()
+  // says otherwise; a frame with more (pure noise) grows them once.
+  static constexpr std::size_t kDefaultRunCapacity = std::size_t{1} << 16;
 
-  // Labels mask (non-zero = object). Does not allocate when the frame fits
-  // what reserve() was given; a larger frame grows the buffers once.
+  ComponentLabeller() = default;
+  // Reserves the buffers (allocates): for frames up to max_width_px x
+  // max_height_px, and at most run_capacity runs (the worst case, every other
+  // pixel, is W * H / 2 runs; 0 means reserve for that worst case).
+  ComponentLabeller(int max_width_px, int max_height_px, std::size_t run_capacity = 0) {
+    reserve(max_width_px, max_height_px, run_capacity);
+  }
+  void reserve(int max_width_px, int max_height_px, std::size_t run_capacity = 0);
+
+  // Labels mask (non-zero = object). Does not allocate while the frame's
+  // runs fit the reserved capacity; a frame with more grows the buffers
+  // (counted in growths()) and they stay grown.
   ComponentSet process(const core::GrayView& mask) noexcept;
+
+  // How often process() had to grow its buffers.
+  [[nodiscard]] std::uint64_t growths() const noexcept { return growths_; }
 
   // The last result again.
   [[nodiscard]] ComponentSet result() const noexcept;
@@ -77,7 +89,9 @@ class ComponentLabeller {
     std::int32_t left = 0, right = 0, top = 0, bottom = 0;
   };
   std::vector<Accumulator> accumulators_;
+  void grow_runs(std::size_t at_least);
   std::int32_t runs_count_ = 0;
+  std::uint64_t growths_ = 0;
   int width_px_ = 0;
   int height_px_ = 0;
 };

@@ -22,23 +22,41 @@ void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept;
 
 // Otsu's threshold from a histogram of pixel_count pixels; 0 for an empty image.
 [[nodiscard]] int otsu_threshold(const Histogram& histogram) noexcept;
+
+// Mean grey level of the pixels <= threshold and of those above it (the two
+// Otsu classes); a class with no pixels has the mean of the other.
+struct ClassMeans {
+  double below = 0.0;
+  double above = 0.0;
+};
+[[nodiscard]] ClassMeans class_means(const Histogram& histogram, int threshold) noexcept;
 [[nodiscard]] int otsu_threshold(const core::GrayView& gray) noexcept;
 
 // The binarize stage's algorithm. Not thread-safe; one instance per thread.
 class Binarizer {
  public:
-  explicit Binarizer(Polarity polarity = Polarity::kBright) noexcept : polarity_(polarity) {}
+  explicit Binarizer(Polarity polarity = Polarity::kBright, int min_contrast_levels = 0) noexcept
+      : polarity_(polarity), min_contrast_levels_(min_contrast_levels) {}
+  explicit Binarizer(const VisionParams& params) noexcept
+      : Binarizer(params.polarity, params.min_contrast_levels) {}
 
   // Thresholds gray into mask (255 = object, 0 = background) and returns the
   // Otsu threshold. Bright objects are pixels > T (cv::THRESH_BINARY), dark
   // objects pixels <= T (THRESH_BINARY_INV). mask must already fit the frame
-  // (ImageBuffer::reserve), so this does not allocate.
+  // (ImageBuffer::reserve), so this does not allocate. With a contrast
+  // floor, a frame whose class means differ by less than it gets an empty
+  // mask (no objects) and the threshold is still returned.
   int process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept;
+
+  // Whether the last frame fell below the contrast floor.
+  [[nodiscard]] bool last_low_contrast() const noexcept { return low_contrast_; }
 
   [[nodiscard]] const Histogram& histogram() const noexcept { return histogram_; }
 
  private:
   Polarity polarity_;
+  int min_contrast_levels_;
+  bool low_contrast_ = false;
   Histogram histogram_{};
 };
 

@@ -28,6 +28,7 @@ struct VisionParams {
   int grid_rows = 4;
   int grid_cols = 4;
   int overlap_tolerance_px = 0;
+  int min_contrast_levels = 0;
 
   template <class V>
   void visit(V& v) {
@@ -42,6 +43,9 @@ struct VisionParams {
               "Columns of the region grid; 4 gives the paper's 13 regions");
     v.integer("overlap_tolerance_px", overlap_tolerance_px, {0, 1 << 26}, "px",
               "A region is free when its overlap A is at most this; 0 is the paper's A = 0");
+    v.integer("min_contrast_levels", min_contrast_levels, {0, 255}, "grey levels",
+              "Otsu always splits a frame in two; if the class means differ by less than this the frame has no "
+              "objects (an empty scene is not half obstacles). 0 keeps the paper's behaviour");
   }
   void validate() const {}
 };
