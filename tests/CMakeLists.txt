@@ -35,3 +35,6 @@ tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metr
 tgboa_add_test(reference_test SOURCES plan/reference_test.cpp LIBS tgboa_plan tgboa_alloc_counter LABELS unit)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(simulate_cli_test tgboa)
+tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp ingest/tsan_options.cpp
+               LIBS tgboa_ingest
+               LABELS integration)

@@ -1,0 +1,28 @@
+#pragma once
+// Private helpers shared by the GStreamer users in src/ingest: one-time
+// initialisation, element creation with a clear error, and bus message text.
+
+#include <gst/gst.h>
+
+#include <string>
+#include <string_view>
+
+namespace tgboa::ingest::detail {
+
+// gst_init() exactly once per process (std::call_once); any thread.
+void ensure_gst_init();
+
+// Creates an element; throws core::ConfigError("ingest", ...) naming the
+// missing element and the Debian package that provides it.
+[[nodiscard]] GstElement* make_element(const char* factory, const char* name);
+
+// Collapses whitespace runs (newlines included) into single spaces.
+[[nodiscard]] std::string one_line(std::string_view text);
+
+// "<element>: <message> (<debug detail>)" for ERROR and WARNING messages.
+[[nodiscard]] std::string message_text(GstMessage* message);
+
+// Pops messages until an error is found or the bus is empty; returns its text or "".
+[[nodiscard]] std::string pending_error(GstBus* bus);
+
+}  // namespace tgboa::ingest::detail

@@ -1,0 +1,619 @@
+#include "tgboa/ingest/video_source.hpp"
+
+#include <gst/app/gstappsink.h>
+#include <gst/rtp/rtp.h>
+#include <gst/video/video.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <utility>
+
+#include "gst_support.hpp"
+#include "tgboa/core/config_error.hpp"
+
+#if defined(__SANITIZE_THREAD__)
+#include <sanitizer/tsan_interface.h>
+#endif
+
+namespace tgboa::ingest {
+
+using detail::make_element;
+using detail::message_text;
+
+namespace {
+
+// Planar or semi-planar 8-bit formats whose first plane is the luma we want:
+// the decoders' native outputs, so no conversion happens for them.
+constexpr const char* kYPlaneCaps =
+    "video/x-raw, format=(string){ I420, YV12, NV12, NV21, Y41B, Y42B, Y444, NV16, NV61, NV24, GRAY8 }";
+
+std::int64_t monotonic_now_ns() noexcept {
+  // steady_clock is CLOCK_MONOTONIC with libstdc++ on Linux.
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
+      .count();
+}
+
+std::string codec_name(Codec codec) { return codec == Codec::kH264 ? "h264" : "jpeg"; }
+
+// The appsink hands a buffer from the streaming thread to run() through a
+// GMutex-protected queue. GLib's mutexes are futexes TSan cannot see, so
+// under TSan the handoff is declared explicitly: release where the buffer
+// enters the appsink, acquire where run() pulls it.
+inline void tsan_release(const void* object) noexcept {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_release(const_cast<void*>(object));
+#else
+  (void)object;
+#endif
+}
+inline void tsan_acquire(const void* object) noexcept {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_acquire(const_cast<void*>(object));
+#else
+  (void)object;
+#endif
+}
+
+}  // namespace
+
+struct VideoSource::Impl {
+  enum class Kind { kRtp, kFile, kTestPattern };
+
+  Kind kind = Kind::kRtp;
+  IngestParams params;
+  std::string description;
+  GstElement* pipeline = nullptr;      // owned
+  GstBus* bus = nullptr;               // owned
+  GstCaps* ntp_caps = nullptr;         // owned: timestamp/x-ntp, looked up per frame without allocating
+  GstElement* appsink = nullptr;       // owned by pipeline
+  GstElement* jitterbuffer = nullptr;  // owned by pipeline; null unless RTP
+  GstElement* convert_sink = nullptr;  // file: where decodebin's video pad links (owned by pipeline)
+
+  std::atomic<bool> video_linked{false};  // file: decodebin exposed a video stream we linked
+  std::atomic<bool> stop_requested{false};
+  std::atomic<bool> running{false};
+
+  // Counters: written by the ingest thread (and the appsink probe in the
+  // streaming thread), read by stats() from any thread. Relaxed: each is an
+  // independent count, no ordering with the frame data is implied.
+  std::atomic<std::uint64_t> frames_pulled{0};
+  std::atomic<std::uint64_t> frames_reached_sink{0};
+  std::atomic<std::uint64_t> frames_dropped_at_sink{0};
+  std::atomic<std::uint64_t> caps_changes{0};
+  std::atomic<std::uint64_t> bus_errors{0};
+  std::atomic<std::uint64_t> warnings{0};
+  std::atomic<std::uint64_t> decoder_warnings{0};
+  std::atomic<std::uint64_t> qos_events{0};
+  std::atomic<std::uint64_t> frames_with_capture_time{0};
+  std::atomic<std::uint64_t> rtp_invalid{0};
+  std::atomic<std::uint64_t> rtp_foreign{0};
+  std::atomic<std::uint64_t> ssrc_changes{0};
+  std::atomic<int> width_px{0};
+  std::atomic<int> height_px{0};
+  // The jitter buffer's counters as of the end of the last run().
+  std::atomic<std::uint64_t> rtp_pushed{0};
+  std::atomic<std::uint64_t> rtp_lost{0};
+  std::atomic<std::uint64_t> rtp_late{0};
+  std::atomic<std::uint64_t> rtp_duplicate{0};
+  std::atomic<std::uint64_t> rtp_jitter_ns{0};
+
+  // Text is written only when caps change or a warning arrives (rare), so a
+  // mutex here never touches the per-frame path.
+  mutable std::mutex text_mutex;
+  std::string caps_text;
+  std::string last_warning;
+
+  // udpsrc's streaming thread only (the RTP gate).
+  guint expected_pt = 0;
+  bool ssrc_locked = false;
+  guint32 ssrc = 0;
+  guint32 candidate_ssrc = 0;
+  int candidate_packets = 0;
+
+  // Ingest thread only.
+  GstCaps* current_caps = nullptr;  // owned ref
+  GstVideoInfo info{};
+  bool info_valid = false;
+
+  Impl() {
+    detail::ensure_gst_init();
+    ntp_caps = gst_caps_new_empty_simple("timestamp/x-ntp");
+  }
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+  ~Impl() {
+    if (pipeline != nullptr) {
+      gst_element_set_state(pipeline, GST_STATE_NULL);
+      gst_object_unref(pipeline);
+    }
+    if (bus != nullptr) gst_object_unref(bus);
+    if (current_caps != nullptr) gst_caps_unref(current_caps);
+    if (ntp_caps != nullptr) gst_caps_unref(ntp_caps);
+  }
+
+  void create_pipeline() {
+    pipeline = gst_pipeline_new("ingest");
+    bus = gst_element_get_bus(pipeline);
+  }
+
+  // The pipeline owns the element from here on, so a later throw leaks nothing.
+  GstElement* add(const char* factory, const char* name) {
+    GstElement* element = make_element(factory, name);
+    gst_bin_add(GST_BIN(pipeline), element);
+    return element;
+  }
+
+  void link_chain(std::initializer_list<GstElement*> chain) const {
+    GstElement* previous = nullptr;
+    for (GstElement* e : chain) {
+      if (previous != nullptr && !gst_element_link(previous, e)) {
+        throw core::ConfigError("ingest", description + ": cannot link " + GST_OBJECT_NAME(previous) + " to " +
+                                              GST_OBJECT_NAME(e) + " (incompatible formats)");
+      }
+      previous = e;
+    }
+  }
+
+  GstElement* add_appsink(bool live, bool sync) {
+    appsink = add("appsink", "sink");
+    GstCaps* caps = gst_caps_from_string(kYPlaneCaps);
+    // Live: a slow consumer loses the oldest frame, never builds a backlog.
+    // Replay: the decoder blocks, so every frame is processed.
+    g_object_set(appsink, "caps", caps, "max-buffers", static_cast<guint>(params.appsink_max_buffers), "drop",
+                 live ? TRUE : FALSE, "sync", sync ? TRUE : FALSE, "emit-signals", FALSE, "enable-last-sample", FALSE,
+                 "qos", FALSE, nullptr);
+    gst_caps_unref(caps);
+    GstPad* pad = gst_element_get_static_pad(appsink, "sink");
+    gst_pad_add_probe(pad, GST_PAD_PROBE_TYPE_BUFFER, &Impl::count_arrival, this, nullptr);
+    gst_object_unref(pad);
+    return appsink;
+  }
+
+  // Streaming thread: counts decoded frames arriving at the appsink, so drops
+  // inside the appsink (not a property in 1.22) can be derived.
+  static GstPadProbeReturn count_arrival(GstPad*, GstPadProbeInfo* info, gpointer user) noexcept {
+    tsan_release(GST_PAD_PROBE_INFO_BUFFER(info));
+    static_cast<Impl*>(user)->frames_reached_sink.fetch_add(1, std::memory_order_relaxed);
+    return GST_PAD_PROBE_OK;
+  }
+
+  // udpsrc's streaming thread: drops datagrams that are not RTP of our
+  // payload type and, once the stream's SSRC is known, packets of any other
+  // SSRC, so stray or forged traffic on the port cannot reset the jitter
+  // buffer's sequence state. An SSRC becomes the stream's after
+  // kSsrcLockPackets consecutive packets (at start, and again when the
+  // sender restarts with a new one); until the first lock every valid packet
+  // passes, so the start of the stream is never dropped. Never allocates,
+  // never throws.
+  static GstPadProbeReturn gate_rtp(GstPad* pad, GstPadProbeInfo* info, gpointer user) noexcept {
+    constexpr int kSsrcLockPackets = 3;
+    auto* self = static_cast<Impl*>(user);
+    GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+    GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+    if (buffer == nullptr || !gst_rtp_buffer_map(buffer, GST_MAP_READ, &rtp)) {
+      self->rtp_invalid.fetch_add(1, std::memory_order_relaxed);
+      return GST_PAD_PROBE_DROP;
+    }
+    const guint pt = gst_rtp_buffer_get_payload_type(&rtp);
+    const guint32 packet_ssrc = gst_rtp_buffer_get_ssrc(&rtp);
+    gst_rtp_buffer_unmap(&rtp);
+    if (pt != self->expected_pt) {
+      self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
+      return GST_PAD_PROBE_DROP;
+    }
+    if (self->ssrc_locked && packet_ssrc == self->ssrc) {
+      self->candidate_packets = 0;
+      return GST_PAD_PROBE_OK;
+    }
+    if (packet_ssrc == self->candidate_ssrc && self->candidate_packets > 0) {
+      ++self->candidate_packets;
+    } else {
+      self->candidate_ssrc = packet_ssrc;
+      self->candidate_packets = 1;
+    }
+    if (self->candidate_packets >= kSsrcLockPackets) {
+      if (self->ssrc_locked) {
+        // A restarted sender has new random sequence numbers and timestamps:
+        // the jitter buffer would take them for a huge gap or for late
+        // packets. Flushing downstream resets it (and the depayloader and
+        // decoder) so the new stream starts cleanly at its next key frame.
+        self->ssrc_changes.fetch_add(1, std::memory_order_relaxed);
+        GstEvent* segment = gst_pad_get_sticky_event(pad, GST_EVENT_SEGMENT, 0);
+        gst_pad_push_event(pad, gst_event_new_flush_start());
+        gst_pad_push_event(pad, gst_event_new_flush_stop(FALSE));
+        if (segment != nullptr) gst_pad_push_event(pad, segment);
+      }
+      self->ssrc_locked = true;
+      self->ssrc = packet_ssrc;
+      self->candidate_packets = 0;
+      return GST_PAD_PROBE_OK;
+    }
+    if (!self->ssrc_locked) return GST_PAD_PROBE_OK;
+    self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
+    return GST_PAD_PROBE_DROP;
+  }
+
+  // Streaming thread (decodebin): links the first raw video pad. Never throws.
+  static void on_pad_added(GstElement*, GstPad* pad, gpointer user) noexcept {
+    auto* self = static_cast<Impl*>(user);
+    GstPad* sink_pad = gst_element_get_static_pad(self->convert_sink, "sink");
+    if (!gst_pad_is_linked(sink_pad)) {
+      GstCaps* caps = gst_pad_get_current_caps(pad);
+      if (caps == nullptr) caps = gst_pad_query_caps(pad, nullptr);
+      const GstStructure* st = gst_caps_get_size(caps) > 0 ? gst_caps_get_structure(caps, 0) : nullptr;
+      if (st != nullptr && gst_structure_has_name(st, "video/x-raw")) {
+        // A failure shows up as not-linked on the bus, which run()/open report.
+        if (gst_pad_link(pad, sink_pad) == GST_PAD_LINK_OK) self->video_linked.store(true);
+      }
+      gst_caps_unref(caps);
+    }
+    gst_object_unref(sink_pad);
+  }
+
+  void set_decoder_properties(GstElement* decoder) const {
+    if (params.codec == Codec::kH264) {
+      // Frame threading queues one frame per thread before output: never live.
+      gst_util_set_object_arg(G_OBJECT(decoder), "thread-type", "slice");
+      g_object_set(decoder, "max-threads", params.decoder_threads, "max-errors", params.decoder_max_errors,
+                   "output-corrupt", params.output_corrupt ? TRUE : FALSE, nullptr);
+    } else {
+      g_object_set(decoder, "max-errors", params.decoder_max_errors, nullptr);
+    }
+    g_object_set(decoder, "discard-corrupted-frames", params.output_corrupt ? FALSE : TRUE, nullptr);
+  }
+
+  void snapshot_jitter_stats() {
+    if (jitterbuffer == nullptr) return;
+    GstStructure* st = nullptr;
+    g_object_get(jitterbuffer, "stats", &st, nullptr);
+    if (st == nullptr) return;
+    guint64 v = 0;
+    if (gst_structure_get_uint64(st, "num-pushed", &v)) rtp_pushed.store(v, std::memory_order_relaxed);
+    if (gst_structure_get_uint64(st, "num-lost", &v)) rtp_lost.store(v, std::memory_order_relaxed);
+    if (gst_structure_get_uint64(st, "num-late", &v)) rtp_late.store(v, std::memory_order_relaxed);
+    if (gst_structure_get_uint64(st, "num-duplicates", &v)) rtp_duplicate.store(v, std::memory_order_relaxed);
+    if (gst_structure_get_uint64(st, "avg-jitter", &v)) rtp_jitter_ns.store(v, std::memory_order_relaxed);
+    gst_structure_free(st);
+  }
+
+  // Ingest thread: a new caps object on a sample. Rare; may allocate.
+  void update_format(GstCaps* caps) {
+    GstVideoInfo next;
+    const bool valid = gst_video_info_from_caps(&next, caps) != FALSE;
+    if (valid && info_valid &&
+        (next.width != info.width || next.height != info.height || next.finfo->format != info.finfo->format)) {
+      caps_changes.fetch_add(1, std::memory_order_relaxed);
+    }
+    info_valid = valid;
+    if (valid) {
+      info = next;
+      width_px.store(next.width, std::memory_order_relaxed);
+      height_px.store(next.height, std::memory_order_relaxed);
+    }
+    gchar* text = gst_caps_to_string(caps);
+    {
+      std::lock_guard lock(text_mutex);
+      caps_text = text;
+    }
+    g_free(text);
+  }
+
+  // Ingest thread: returns an error text, "" to go on, or sets eos.
+  std::string handle_bus() {
+    while (GstMessage* message = gst_bus_pop(bus)) {
+      std::string error;
+      switch (GST_MESSAGE_TYPE(message)) {
+        case GST_MESSAGE_ERROR:
+          bus_errors.fetch_add(1, std::memory_order_relaxed);
+          error = message_text(message);
+          break;
+        case GST_MESSAGE_WARNING: {
+          warnings.fetch_add(1, std::memory_order_relaxed);
+          if (GST_IS_VIDEO_DECODER(GST_MESSAGE_SRC(message))) {
+            decoder_warnings.fetch_add(1, std::memory_order_relaxed);
+          }
+          std::string text = message_text(message);
+          std::lock_guard lock(text_mutex);
+          last_warning = std::move(text);
+          break;
+        }
+        case GST_MESSAGE_QOS:
+          qos_events.fetch_add(1, std::memory_order_relaxed);
+          break;
+        case GST_MESSAGE_LATENCY:
+          gst_bin_recalculate_latency(GST_BIN(pipeline));
+          break;
+        case GST_MESSAGE_CLOCK_LOST:
+          // The documented recovery: PAUSED then PLAYING selects a new clock.
+          gst_element_set_state(pipeline, GST_STATE_PAUSED);
+          gst_element_set_state(pipeline, GST_STATE_PLAYING);
+          break;
+        default:
+          break;
+      }
+      gst_message_unref(message);
+      if (!error.empty()) return error;
+    }
+    return {};
+  }
+};
+
+VideoSource::VideoSource(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
+VideoSource::VideoSource(VideoSource&& other) noexcept = default;
+VideoSource& VideoSource::operator=(VideoSource&& other) noexcept = default;
+VideoSource::~VideoSource() = default;
+
+VideoSource VideoSource::open_rtp(int port, const IngestParams& params) {
+  params.validate();
+  if (port < 1 || port > 65535) {
+    throw core::ConfigError("ingest.port", std::to_string(port) + " is out of range [1, 65535]");
+  }
+  auto impl = std::make_unique<Impl>();
+  Impl& s = *impl;
+  s.kind = Impl::Kind::kRtp;
+  s.params = params;
+  s.description = "rtp " + codec_name(params.codec) + " " + params.bind_address + ":" + std::to_string(port);
+  s.create_pipeline();
+
+  const bool h264 = params.codec == Codec::kH264;
+  std::string rtp_caps = "application/x-rtp, media=(string)video, clock-rate=(int)90000, encoding-name=(string)";
+  rtp_caps += h264 ? "H264" : "JPEG";
+  rtp_caps += ", payload=(int)" + std::to_string(h264 ? params.h264_payload_type : params.jpeg_payload_type);
+  if (params.ntp_capture_time) {
+    // The depayloader instantiates rtphdrextntp64 from this extmap (auto-header-extension)
+    // and attaches the capture time to its output as a reference timestamp meta.
+    rtp_caps += ", extmap-" + std::to_string(params.ntp_extension_id) + "=(string)" + kNtp64ExtensionUri;
+  }
+  GstCaps* caps = gst_caps_from_string(rtp_caps.c_str());
+  if (caps == nullptr) throw core::ConfigError("ingest", "internal: bad RTP caps " + rtp_caps);
+
+  GstElement* src = s.add("udpsrc", "udpsrc");
+  g_object_set(src, "port", port, "address", params.bind_address.c_str(), "buffer-size", params.udp_buffer_bytes,
+               "reuse", params.udp_reuse_address ? TRUE : FALSE, "caps", caps,
+               // The sender's address is not needed; skipping it saves an allocation per packet.
+               "retrieve-sender-address", FALSE, nullptr);
+  gst_caps_unref(caps);
+  if (params.rtp_gate) {
+    s.expected_pt = static_cast<guint>(h264 ? params.h264_payload_type : params.jpeg_payload_type);
+    GstPad* src_pad = gst_element_get_static_pad(src, "src");
+    gst_pad_add_probe(src_pad, GST_PAD_PROBE_TYPE_BUFFER, &Impl::gate_rtp, &s, nullptr);
+    gst_object_unref(src_pad);
+  }
+
+  s.jitterbuffer = s.add("rtpjitterbuffer", "jitterbuffer");
+  g_object_set(s.jitterbuffer, "latency", static_cast<guint>(params.jitter_latency_ms), "drop-on-latency",
+               params.jitter_drop_on_latency ? TRUE : FALSE, "do-lost", params.jitter_do_lost ? TRUE : FALSE,
+               nullptr);
+
+  GstElement* depay = s.add(h264 ? "rtph264depay" : "rtpjpegdepay", "depay");
+  if (h264) g_object_set(depay, "wait-for-keyframe", params.wait_for_keyframe ? TRUE : FALSE, nullptr);
+  // JPEG frames arrive whole from the depayloader; jpegparse would only add work.
+  GstElement* parse = h264 ? s.add("h264parse", "parse") : nullptr;
+  GstElement* decoder = s.add(h264 ? "avdec_h264" : "jpegdec", "decoder");
+  s.set_decoder_properties(decoder);
+  GstElement* convert = params.convert_fallback ? s.add("videoconvert", "convert") : nullptr;
+  GstElement* sink = s.add_appsink(/*live=*/true, /*sync=*/false);
+
+  if (h264) {
+    if (convert != nullptr) {
+      s.link_chain({src, s.jitterbuffer, depay, parse, decoder, convert, sink});
+    } else {
+      s.link_chain({src, s.jitterbuffer, depay, parse, decoder, sink});
+    }
+  } else if (convert != nullptr) {
+    s.link_chain({src, s.jitterbuffer, depay, decoder, convert, sink});
+  } else {
+    s.link_chain({src, s.jitterbuffer, depay, decoder, sink});
+  }
+
+  // READY opens and binds the socket: a port in use or a bad address fails here.
+  if (gst_element_set_state(s.pipeline, GST_STATE_READY) == GST_STATE_CHANGE_FAILURE) {
+    const std::string why = detail::pending_error(s.bus);
+    throw core::ConfigError("ingest.port", "cannot receive on " + params.bind_address + ":" + std::to_string(port) +
+                                               ": " + (why.empty() ? "state change failed" : why));
+  }
+  return VideoSource(std::move(impl));
+}
+
+VideoSource VideoSource::open_file(const std::string& path, bool realtime, const IngestParams& params) {
+  params.validate();
+  std::error_code ec;
+  if (path.empty() || !std::filesystem::is_regular_file(path, ec)) {
+    throw core::ConfigError("ingest.file", path + ": no such file");
+  }
+  auto impl = std::make_unique<Impl>();
+  Impl& s = *impl;
+  s.kind = Impl::Kind::kFile;
+  s.params = params;
+  s.description = "file " + path;
+  s.create_pipeline();
+
+  GstElement* src = s.add("filesrc", "filesrc");
+  g_object_set(src, "location", path.c_str(), nullptr);
+  GstElement* decode = s.add("decodebin", "decodebin");
+  // Stop at raw video: audio streams stay undecoded (and unlinked).
+  GstCaps* stop_caps = gst_caps_from_string("video/x-raw");
+  g_object_set(decode, "caps", stop_caps, nullptr);
+  gst_caps_unref(stop_caps);
+  GstElement* convert = params.convert_fallback ? s.add("videoconvert", "convert") : nullptr;
+  GstElement* sink = s.add_appsink(/*live=*/false, /*sync=*/realtime);
+  s.link_chain({src, decode});
+  if (convert != nullptr) s.link_chain({convert, sink});
+  s.convert_sink = convert != nullptr ? convert : sink;
+  g_signal_connect(decode, "pad-added", G_CALLBACK(&Impl::on_pad_added), &s);
+
+  // Preroll: typefinding, demuxing and decoding the first frame happen now,
+  // so a file that is not video fails at open with GStreamer's reason.
+  constexpr GstClockTime kPrerollTimeout = 10 * GST_SECOND;
+  GstStateChangeReturn r = gst_element_set_state(s.pipeline, GST_STATE_PAUSED);
+  if (r == GST_STATE_CHANGE_ASYNC) r = gst_element_get_state(s.pipeline, nullptr, nullptr, kPrerollTimeout);
+  if (r == GST_STATE_CHANGE_FAILURE || r == GST_STATE_CHANGE_ASYNC) {
+    std::string why = detail::pending_error(s.bus);
+    if (why.empty()) why = r == GST_STATE_CHANGE_ASYNC ? "timed out reading the first frame" : "cannot play";
+    if (!s.video_linked.load()) why = "no decodable video stream (" + why + ")";
+    throw core::ConfigError("ingest.file", path + ": not a decodable video file: " + why);
+  }
+  return VideoSource(std::move(impl));
+}
+
+VideoSource VideoSource::open_test_pattern(int width_px, int height_px, int fps, int frames) {
+  if (width_px < 16 || width_px > 8192 || height_px < 16 || height_px > 8192) {
+    throw core::ConfigError("ingest.test_pattern", "size " + std::to_string(width_px) + "x" +
+                                                       std::to_string(height_px) + " outside [16, 8192]");
+  }
+  if (fps < 1 || fps > 1000) throw core::ConfigError("ingest.test_pattern", "fps must be in [1, 1000]");
+  if (frames < 1) throw core::ConfigError("ingest.test_pattern", "frames must be at least 1");
+  auto impl = std::make_unique<Impl>();
+  Impl& s = *impl;
+  s.kind = Impl::Kind::kTestPattern;
+  s.description = "test pattern " + std::to_string(width_px) + "x" + std::to_string(height_px) + "@" +
+                  std::to_string(fps);
+  s.create_pipeline();
+  GstElement* src = s.add("videotestsrc", "testsrc");
+  gst_util_set_object_arg(G_OBJECT(src), "pattern", "ball");
+  // Live: frames come at fps like a camera's.
+  g_object_set(src, "is-live", TRUE, "num-buffers", frames, nullptr);
+  GstElement* filter = s.add("capsfilter", "size");
+  GstCaps* caps = gst_caps_new_simple("video/x-raw", "format", G_TYPE_STRING, "I420", "width", G_TYPE_INT, width_px,
+                                      "height", G_TYPE_INT, height_px, "framerate", GST_TYPE_FRACTION, fps, 1, nullptr);
+  g_object_set(filter, "caps", caps, nullptr);
+  gst_caps_unref(caps);
+  GstElement* sink = s.add_appsink(/*live=*/false, /*sync=*/false);
+  s.link_chain({src, filter, sink});
+  return VideoSource(std::move(impl));
+}
+
+Status VideoSource::run(FrameCallback on_frame) {
+  Impl& s = *impl_;
+  if (s.stop_requested.exchange(false)) return Status::stopped();
+
+  // Whatever way run() leaves (return or a callback's exception), the
+  // pipeline stops and the socket closes.
+  struct Teardown {
+    Impl& s;
+    ~Teardown() {
+      s.snapshot_jitter_stats();
+      s.running.store(false);
+      const std::uint64_t reached = s.frames_reached_sink.load(std::memory_order_relaxed);
+      const std::uint64_t pulled = s.frames_pulled.load(std::memory_order_relaxed);
+      s.frames_dropped_at_sink.store(reached > pulled ? reached - pulled : 0, std::memory_order_relaxed);
+      gst_element_set_state(s.pipeline, GST_STATE_NULL);
+      gst_bus_set_flushing(s.bus, TRUE);  // drop stale messages of this run
+      gst_bus_set_flushing(s.bus, FALSE);
+      if (s.current_caps != nullptr) gst_caps_unref(s.current_caps);
+      s.current_caps = nullptr;
+      s.info_valid = false;
+      s.ssrc_locked = false;  // the streaming thread has stopped: a new run learns the SSRC again
+      s.candidate_packets = 0;
+    }
+  } teardown{s};
+
+  s.running.store(true);
+  if (gst_element_set_state(s.pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
+    s.bus_errors.fetch_add(1, std::memory_order_relaxed);
+    const std::string why = detail::pending_error(s.bus);
+    return Status::error("ingest " + s.description + ": cannot start: " + (why.empty() ? "state change failed" : why));
+  }
+
+  auto* sink = GST_APP_SINK(s.appsink);
+  const GstClockTime timeout = static_cast<GstClockTime>(s.params.pull_timeout_ms) * GST_MSECOND;
+  const bool want_capture_time = s.kind == Impl::Kind::kRtp && s.params.ntp_capture_time;
+  std::uint64_t seq = 0;
+
+  // Unmaps and releases a sample even if the callback throws.
+  struct SampleGuard {
+    GstSample* sample = nullptr;
+    GstVideoFrame frame{};
+    bool mapped = false;
+    ~SampleGuard() {
+      if (mapped) gst_video_frame_unmap(&frame);
+      if (sample != nullptr) gst_sample_unref(sample);
+    }
+  };
+
+  while (true) {
+    if (s.stop_requested.exchange(false)) return Status::stopped();
+    GstSample* sample = gst_app_sink_try_pull_sample(sink, timeout);
+    if (sample != nullptr) {
+      SampleGuard guard{sample};
+      const std::int64_t arrival_ns = monotonic_now_ns();
+      GstCaps* caps = gst_sample_get_caps(sample);
+      if (caps != nullptr && caps != s.current_caps) {
+        if (s.current_caps == nullptr || !gst_caps_is_equal(caps, s.current_caps)) s.update_format(caps);
+        gst_caps_replace(&s.current_caps, caps);
+      }
+      GstBuffer* buffer = gst_sample_get_buffer(sample);
+      tsan_acquire(buffer);
+      if (s.info_valid && buffer != nullptr &&
+          gst_video_frame_map(&guard.frame, &s.info, buffer, GST_MAP_READ) != FALSE) {
+        guard.mapped = true;
+        DecodedFrame frame;
+        frame.y = core::GrayView{static_cast<const std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&guard.frame, 0)),
+                                 GST_VIDEO_FRAME_WIDTH(&guard.frame), GST_VIDEO_FRAME_HEIGHT(&guard.frame),
+                                 GST_VIDEO_FRAME_PLANE_STRIDE(&guard.frame, 0)};
+        frame.pts_ns = GST_BUFFER_PTS_IS_VALID(buffer) ? static_cast<std::int64_t>(GST_BUFFER_PTS(buffer)) : -1;
+        frame.arrival_ns = arrival_ns;
+        frame.seq = seq++;
+        if (want_capture_time) {
+          const GstReferenceTimestampMeta* meta = gst_buffer_get_reference_timestamp_meta(buffer, s.ntp_caps);
+          // A sender with the extension but no capture clock writes 0: not a time.
+          if (meta != nullptr && meta->timestamp != 0 && GST_CLOCK_TIME_IS_VALID(meta->timestamp)) {
+            frame.has_capture_time = true;
+            frame.capture_ntp_ns = static_cast<std::int64_t>(meta->timestamp);
+            s.frames_with_capture_time.fetch_add(1, std::memory_order_relaxed);
+          }
+        }
+        s.frames_pulled.fetch_add(1, std::memory_order_relaxed);
+        on_frame(frame);
+      } else {
+        s.warnings.fetch_add(1, std::memory_order_relaxed);
+      }
+    }
+    const std::string error = s.handle_bus();
+    if (!error.empty()) return Status::error("ingest " + s.description + ": " + error);
+    if (sample == nullptr && gst_app_sink_is_eos(sink)) return Status::end_of_stream();
+  }
+}
+
+void VideoSource::stop() noexcept { impl_->stop_requested.store(true); }
+
+VideoSource::Stats VideoSource::stats() const {
+  const Impl& s = *impl_;
+  Stats out;
+  constexpr auto relaxed = std::memory_order_relaxed;
+  out.frames_pulled = s.frames_pulled.load(relaxed);
+  out.frames_reached_sink = s.frames_reached_sink.load(relaxed);
+  out.frames_dropped_at_sink = s.frames_dropped_at_sink.load(relaxed);
+  out.caps_changes = s.caps_changes.load(relaxed);
+  out.bus_errors = s.bus_errors.load(relaxed);
+  out.warnings = s.warnings.load(relaxed);
+  out.decoder_warnings = s.decoder_warnings.load(relaxed);
+  out.qos_events = s.qos_events.load(relaxed);
+  out.frames_with_capture_time = s.frames_with_capture_time.load(relaxed);
+  out.rtp_invalid_packets = s.rtp_invalid.load(relaxed);
+  out.rtp_foreign_packets = s.rtp_foreign.load(relaxed);
+  out.rtp_ssrc_changes = s.ssrc_changes.load(relaxed);
+  out.width_px = s.width_px.load(relaxed);
+  out.height_px = s.height_px.load(relaxed);
+  {
+    std::lock_guard lock(s.text_mutex);
+    out.caps = s.caps_text;
+    out.last_warning = s.last_warning;
+  }
+  if (s.jitterbuffer != nullptr && s.running.load()) {
+    // Live values while streaming: the property is read under the jitter buffer's lock.
+    const_cast<Impl&>(s).snapshot_jitter_stats();
+  }
+  out.rtp_packets_pushed = s.rtp_pushed.load(relaxed);
+  out.rtp_packets_lost = s.rtp_lost.load(relaxed);
+  out.rtp_packets_late = s.rtp_late.load(relaxed);
+  out.rtp_packets_duplicate = s.rtp_duplicate.load(relaxed);
+  out.rtp_avg_jitter_ns = s.rtp_jitter_ns.load(relaxed);
+  return out;
+}
+
+const std::string& VideoSource::description() const noexcept { return impl_->description; }
+
+}  // namespace tgboa::ingest

@@ -1,0 +1,51 @@
+// ThreadSanitizer set-up of the ingest tests; in other builds this file is empty.
+//
+// 1. Loads tests/ingest/tsan.supp without any environment set-up (ctest runs
+//    the binary directly): the TSan runtime reads __tsan_default_options().
+// 2. GLib 2.74 (Debian 12) recycles GstBuffer/GstMiniObject memory through
+//    GSlice magazines that TSan cannot see, so a fresh buffer appears to race
+//    with the previous owner of its memory. G_SLICE=always-malloc routes it
+//    through malloc/free, which TSan tracks. GLib reads the variable in its
+//    own constructor, before ours, so the binary re-executes itself once with
+//    the variable set.
+
+#if defined(__SANITIZE_THREAD__)
+#include <unistd.h>
+
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
+extern "C" const char* __tsan_default_options() {
+  return "suppressions=" TGBOA_SOURCE_DIR "/tests/ingest/tsan.supp";
+}
+
+namespace {
+
+[[gnu::constructor]] void reexec_with_malloc_gslice() {
+  const char* current = std::getenv("G_SLICE");
+  if (current != nullptr && std::string(current) == "always-malloc") return;
+  std::ifstream in("/proc/self/cmdline", std::ios::binary);
+  const std::string cmdline((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::vector<std::string> args;
+  std::string arg;
+  for (const char c : cmdline) {
+    if (c == '\0') {
+      args.push_back(arg);
+      arg.clear();
+    } else {
+      arg += c;
+    }
+  }
+  if (args.empty()) return;
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  setenv("G_SLICE", "always-malloc", 1);
+  execv("/proc/self/exe", argv.data());  // returns only on failure: then run as is
+}
+
+}  // namespace
+#endif
