@@ -76,3 +76,40 @@ simulation:
   model_mass_scale: 1.0        # simulated mass / controller's mass
   initial_position_m: [0.0, 0.0, 0.0]   # P_c
   settle_tolerance_m: 0.05     # "reached" = within 5 cm until the next waypoint
+
+# Not in the paper: the real-time system around it (docs/ingest.md,
+# docs/architecture.md).
+ingest:
+  codec: h264                 # the Raspberry Pi's usual stream; or jpeg
+  bind_address: "0.0.0.0"
+  h264_payload_type: 96
+  jpeg_payload_type: 26
+  udp_buffer_bytes: 4194304   # 4 MiB socket buffer
+  udp_reuse_address: false
+  rtp_gate: true              # drop non-RTP, foreign payload types and SSRCs before the jitter buffer
+  jitter_latency_ms: 5        # GStreamer's default is 200 ms
+  jitter_drop_on_latency: false
+  jitter_do_lost: true
+  wait_for_keyframe: true
+  decoder_threads: 1          # slice threading only: frame threading holds frames back
+  decoder_max_errors: -1
+  output_corrupt: false
+  ntp_capture_time: true      # RFC 6051 capture stamps, when the sender adds them
+  ntp_extension_id: 1
+  appsink_max_buffers: 2      # live: bounded, oldest dropped
+  pull_timeout_ms: 20
+  convert_fallback: true
+
+pipeline:
+  pool_frames: 8
+  max_width_px: 1280
+  max_height_px: 720
+  control_rate_hz: 1000.0
+  realtime_priority: 40       # SCHED_FIFO where permitted; 0 = normal scheduling
+  lock_memory: true
+  stale_timeout_ms: 100.0
+  replan_confirm_frames: 2
+  mailbox_capacity: 16
+  telemetry_queue_capacity: 16384
+  control_record_every: 10    # controller CSV at 100 Hz
+  progress_period_s: 5.0

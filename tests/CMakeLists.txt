@@ -19,7 +19,8 @@ add_library(tgboa_alloc_counter STATIC support/alloc_counter.cpp)
 target_link_libraries(tgboa_alloc_counter PUBLIC tgboa_options)
 target_include_directories(tgboa_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 
-tgboa_add_test(core_test SOURCES core/params_test.cpp LIBS tgboa_core LABELS unit)
+tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_test.cpp core/spsc_ring_test.cpp
+               LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
                vision/correlator_test.cpp LIBS tgboa_vision ${OpenCV_LIBS} LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
@@ -33,8 +34,14 @@ tgboa_add_test(dynamics_test SOURCES dynamics/quadrotor_model_test.cpp LIBS tgbo
 tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metrics_test.cpp control/closed_loop_test.cpp
                LIBS tgboa_control tgboa_plan tgboa_alloc_counter LABELS unit)
 tgboa_add_test(reference_test SOURCES plan/reference_test.cpp LIBS tgboa_plan tgboa_alloc_counter LABELS unit)
+tgboa_add_test(pipeline_test SOURCES pipeline/replan_policy_test.cpp pipeline/control_loop_test.cpp
+               pipeline/pipeline_test.cpp LIBS tgboa_pipeline LABELS pipeline)
+tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgboa_pipeline tgboa_alloc_counter
+               LABELS pipeline)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(simulate_cli_test tgboa)
 tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp ingest/tsan_options.cpp
                LIBS tgboa_ingest
                LABELS integration)
+tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS tgboa_app_lib LABELS integration)
+target_include_directories(integration_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)

@@ -3,11 +3,14 @@
 add_library(tgboa_app_lib STATIC profile.cpp image_io.cpp overlay.cpp analyze_command.cpp params_command.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_plan CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(tgboa_app_lib PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-
 # `tgboa simulate`: the controller on the quadrotor model (paper 2.4, 3); runs tools/plot_flight.py for --plot.
 target_sources(tgboa_app_lib PRIVATE simulate_command.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_control tgboa_dynamics)
 target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+
+# The real-time pipeline commands (live, replay, send).
+target_sources(tgboa_app_lib PRIVATE run_commands.cpp video_frame_source.cpp stop_signals.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_pipeline tgboa_ingest tgboa_scene)
 
 add_executable(tgboa main.cpp)
 target_link_libraries(tgboa PRIVATE tgboa_app_lib)

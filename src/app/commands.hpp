@@ -46,5 +46,8 @@ class CommandRegistry {
 void add_analyze_command(CLI::App& app, CommandRegistry& registry);
 void add_simulate_command(CLI::App& app, CommandRegistry& registry);
 void add_params_command(CLI::App& app, CommandRegistry& registry);
+void add_live_command(CLI::App& app, CommandRegistry& registry);
+void add_replay_command(CLI::App& app, CommandRegistry& registry);
+void add_send_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace tgboa::app

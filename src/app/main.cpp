@@ -18,6 +18,9 @@ int main(int argc, char** argv) {
   tgboa::app::CommandRegistry registry;
   tgboa::app::add_analyze_command(app, registry);
   tgboa::app::add_simulate_command(app, registry);
+  tgboa::app::add_live_command(app, registry);
+  tgboa::app::add_replay_command(app, registry);
+  tgboa::app::add_send_command(app, registry);
   tgboa::app::add_params_command(app, registry);
   // Further subcommands register here.
 

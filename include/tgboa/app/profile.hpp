@@ -8,6 +8,8 @@
 #include "tgboa/control/controller_params.hpp"
 #include "tgboa/dynamics/simulation_params.hpp"
 #include "tgboa/dynamics/vehicle_params.hpp"
+#include "tgboa/ingest/ingest_params.hpp"
+#include "tgboa/pipeline/pipeline_params.hpp"
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/plan/reference_params.hpp"
 #include "tgboa/vision/vision_params.hpp"
@@ -22,6 +24,8 @@ struct Profile {
   dynamics::VehicleParams vehicle;
   control::ControllerParams control;
   dynamics::SimulationParams simulation;
+  ingest::IngestParams ingest;
+  pipeline::PipelineParams pipeline;
 
   template <class V>
   void visit(V& v) {
@@ -32,6 +36,8 @@ struct Profile {
     v.section("vehicle", vehicle, "Quadrotor model of section 2.4.1 with Table 2's parameters (F-450).");
     v.section("control", control, "PI-like backstepping controller of sections 2.4.2-2.4.5 (docs/controller.md).");
     v.section("simulation", simulation, "Closed-loop simulation (`tgboa simulate`): step and disturbances.");
+    v.section("ingest", ingest, "Video input: RTP over UDP, files and test patterns (GStreamer, docs/ingest.md).");
+    v.section("pipeline", pipeline, "The real-time pipeline: frame pool, 1 kHz control thread, replanning, telemetry.");
   }
   void validate() const {
     camera.validate();
@@ -41,6 +47,8 @@ struct Profile {
     vehicle.validate();
     control.validate();
     simulation.validate();
+    ingest.validate();
+    pipeline.validate();
   }
 };
 

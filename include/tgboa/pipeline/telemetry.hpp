@@ -1,0 +1,64 @@
+#pragma once
+// Telemetry records: fixed-size values that stage threads enqueue (never
+// block, never allocate: a full queue drops the record and counts it) and
+// the writer thread turns into JSONL, CSV, histograms and the summary.
+
+#include <array>
+#include <cstdint>
+#include <variant>
+
+#include "tgboa/pipeline/frame_slot.hpp"
+#include "tgboa/vision/vision_params.hpp"
+
+namespace tgboa::pipeline {
+
+// One per frame that reached the planner; written by the plan thread only,
+// so the JSONL order is the frame order.
+struct FrameRecord {
+  std::uint64_t seq = 0;
+  std::int64_t pts_ns = 0;
+  int width_px = 0;
+  int height_px = 0;
+  int threshold = 0;
+  int objects = 0;
+  int region_count = 0;
+  std::array<std::uint64_t, vision::kMaxRegions / 64> free_bits{};
+  int selected = 0;  // the selector's choice for this frame alone (0: none free)
+  int flown = 0;     // the region the controller is told to fly after hysteresis (0: hold)
+  bool switched = false;
+  FrameTimes t;
+  bool has_capture_time = false;
+  std::int64_t capture_unix_ns = 0;  // sender's capture time (RFC 6051), when stamped
+  std::int64_t capture_to_plan_ns = 0;
+};
+
+enum class FlightMode : std::uint8_t { kWaiting, kFlying, kHolding, kStale };
+[[nodiscard]] const char* to_string(FlightMode mode) noexcept;
+
+// One every PipelineParams::control_record_every control steps; written by
+// the control thread only (the CSV).
+struct ControlRecord {
+  double t_s = 0.0;
+  std::array<double, 3> p_m{};
+  std::array<double, 3> euler_rad{};
+  std::array<double, 3> p_ref_m{};
+  double psi_ref_rad = 0.0;
+  std::array<double, 4> u{};
+  std::array<double, 4> w_rad_s{};
+  int region = 0;
+  FlightMode mode = FlightMode::kWaiting;
+};
+
+// Discrete controller events (replans, stale, resumed), for the summary.
+struct EventRecord {
+  enum class Kind : std::uint8_t { kReplan, kHold, kStale, kResumed, kDiverged } kind = Kind::kReplan;
+  double t_s = 0.0;
+  std::uint64_t seq = 0;
+  int region = 0;
+  std::array<double, 3> p_m{};
+};
+[[nodiscard]] const char* to_string(EventRecord::Kind kind) noexcept;
+
+using TelemetryRecord = std::variant<FrameRecord, ControlRecord, EventRecord>;
+
+}  // namespace tgboa::pipeline

@@ -1,0 +1,230 @@
+// The real-time pipeline commands:
+//   tgboa live --rtp PORT [--codec h264|jpeg] [--bind ADDR] [--duration S] ...
+//   tgboa replay FILE [--realtime|--fast] [--loop N] ...
+//   tgboa send --port P [--host H] [--codec ...] [--fps N] [--frames N] [--scene layouts|moving]
+// Wiring only: profile -> PipelineConfig, source, signals, summary.
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <thread>
+
+#include "commands.hpp"
+#include "stop_signals.hpp"
+#include "tgboa/app/profile.hpp"
+#include "tgboa/core/clock.hpp"
+#include "tgboa/ingest/ntp_time.hpp"
+#include "tgboa/ingest/rtp_sender.hpp"
+#include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/pipeline/run_summary.hpp"
+#include "tgboa/scene/obstacle_scene.hpp"
+#include "video_frame_source.hpp"
+
+namespace tgboa::app {
+
+namespace {
+
+struct RunOutputs {
+  std::string config;
+  std::string jsonl;
+  std::string summary;
+  std::string csv;
+  int select = 0;
+  bool quiet = false;
+};
+
+void add_output_options(CLI::App* sub, RunOutputs& o) {
+  sub->add_option("--config", o.config, "YAML run profile (default: built-in, = pipelines/paper.yaml)");
+  sub->add_option("--jsonl", o.jsonl, "Per-frame records, one JSON object per line");
+  sub->add_option("--summary", o.summary, "Run summary as JSON (also printed as text at exit)");
+  sub->add_option("--csv", o.csv, "Controller telemetry CSV (one row every pipeline.control_record_every steps)");
+  sub->add_option("--select", o.select, "Always fly region K when it is free (reproduces the paper's runs)")
+      ->check(CLI::Range(1, 256));
+  sub->add_flag("--quiet", o.quiet, "No progress lines, only the summary");
+}
+
+void check_writable(const std::string& path, const char* flag) {
+  if (path.empty()) return;
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  if (!dir.empty() && !std::filesystem::is_directory(dir, ec)) {
+    throw UsageError(std::string(flag) + ": directory " + dir.string() + " does not exist");
+  }
+}
+
+pipeline::PipelineConfig make_config(const Profile& p, const RunOutputs& o, bool lock_step) {
+  pipeline::PipelineConfig c;
+  c.vision = p.vision;
+  c.camera = p.camera;
+  c.plan = p.plan;
+  c.pipeline = p.pipeline;
+  c.vehicle = p.vehicle;
+  c.simulation = p.simulation;
+  c.control = p.control;
+  c.reference = p.reference;
+  c.telemetry.jsonl_path = o.jsonl;
+  c.telemetry.control_csv_path = o.csv;
+  c.telemetry.progress = !o.quiet;
+  c.telemetry.progress_period_s = p.pipeline.progress_period_s;
+  c.lock_step = lock_step;
+  c.forced_region = o.select;
+  return c;
+}
+
+int run_and_report(const pipeline::PipelineConfig& config, pipeline::FrameSource& source, const RunOutputs& o,
+                   double duration_s) {
+  pipeline::RunResult result;
+  {
+    StopSignals signals([&source] { source.stop(); }, duration_s);
+    try {
+      result = pipeline::run_pipeline(config, source);
+    } catch (const std::runtime_error& e) {
+      throw UsageError(e.what());  // an output that cannot be opened: nothing started
+    }
+    if (signals.signal_received() != 0 && !o.quiet) {
+      std::fprintf(stderr, "tgboa: signal %d: stopped cleanly\n", signals.signal_received());
+    }
+  }
+  std::cout << pipeline::summary_text(result);
+  if (!o.summary.empty()) {
+    std::ofstream out(o.summary);
+    out << pipeline::summary_json(result).dump(2) << "\n";
+    if (!out) {
+      std::fprintf(stderr, "tgboa: %s: cannot write the summary\n", o.summary.c_str());
+      return kExitFailure;
+    }
+  }
+  std::cout.flush();
+  if (!result.source_end.ok) {
+    std::fprintf(stderr, "tgboa: stream error: %s\n", result.source_end.message.c_str());
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void add_live_command(CLI::App& app, CommandRegistry& registry) {
+  struct Options {
+    RunOutputs out;
+    int port = 0;
+    std::string codec;
+    std::string bind;
+    double duration_s = 0.0;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("live", "Fly the pipeline on a live RTP stream (H.264 or JPEG over UDP)");
+  sub->add_option("--rtp", opt->port, "UDP port to receive RTP on")->required()->check(CLI::Range(1, 65535));
+  sub->add_option("--codec", opt->codec, "h264 (default) or jpeg; overrides ingest.codec")
+      ->check(CLI::IsMember({"h264", "jpeg"}));
+  sub->add_option("--bind", opt->bind, "Address to bind (overrides ingest.bind_address)");
+  sub->add_option("--duration", opt->duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
+      ->check(CLI::PositiveNumber);
+  add_output_options(sub, opt->out);
+  registry.add(sub, [opt] {
+    StopSignals::block();
+    Profile profile = load_profile(opt->out.config);
+    if (opt->codec == "jpeg") profile.ingest.codec = ingest::Codec::kJpeg;
+    if (opt->codec == "h264") profile.ingest.codec = ingest::Codec::kH264;
+    if (!opt->bind.empty()) profile.ingest.bind_address = opt->bind;
+    profile.validate();
+    for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
+    VideoFrameSource source(ingest::VideoSource::open_rtp(opt->port, profile.ingest), true, 1);
+    if (!opt->out.quiet) std::fprintf(stderr, "tgboa: receiving %s\n", source.describe().c_str());
+    return run_and_report(make_config(profile, opt->out, false), source, opt->out, opt->duration_s);
+  });
+}
+
+void add_replay_command(CLI::App& app, CommandRegistry& registry) {
+  struct Options {
+    RunOutputs out;
+    std::string file;
+    bool realtime = false;
+    bool fast = false;
+    int loops = 1;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("replay", "Replay a recorded video through the pipeline, every frame, lock-step");
+  sub->add_option("file", opt->file, "Any video file GStreamer can demux and decode")->required();
+  auto* rt = sub->add_flag("--realtime", opt->realtime, "Pace at the file's frame rate");
+  auto* fast = sub->add_flag("--fast", opt->fast, "As fast as possible (default)");
+  rt->excludes(fast);
+  sub->add_option("--loop", opt->loops, "Play the file N times (soak runs); PTS keeps increasing")
+      ->check(CLI::Range(1, 1000000));
+  add_output_options(sub, opt->out);
+  registry.add(sub, [opt] {
+    StopSignals::block();
+    const Profile profile = load_profile(opt->out.config);
+    for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(opt->file, ec)) throw UsageError(opt->file + ": no such file");
+    VideoFrameSource source(ingest::VideoSource::open_file(opt->file, opt->realtime, profile.ingest), false,
+                            opt->loops);
+    return run_and_report(make_config(profile, opt->out, true), source, opt->out, 0.0);
+  });
+}
+
+void add_send_command(CLI::App& app, CommandRegistry& registry) {
+  struct Options {
+    ingest::RtpSenderParams sender;
+    std::string codec = "h264";
+    std::string scene = "layouts";
+    std::uint64_t frames = 0;
+    double duration_s = 10.0;
+    std::uint32_t seed = 1;
+    int frames_per_layout = 90;
+  };
+  auto opt = std::make_shared<Options>();
+  CLI::App* sub = app.add_subcommand("send", "Stream a synthetic obstacle scene over RTP (the loopback test sender)");
+  sub->add_option("--host", opt->sender.host, "Destination address (default 127.0.0.1)");
+  sub->add_option("--port", opt->sender.port, "Destination UDP port")->required()->check(CLI::Range(1, 65535));
+  sub->add_option("--codec", opt->codec, "h264 (default) or jpeg")->check(CLI::IsMember({"h264", "jpeg"}));
+  sub->add_option("--fps", opt->sender.fps, "Frame rate (default 90)")->check(CLI::Range(1, 1000));
+  sub->add_option("--width", opt->sender.width_px, "Frame width (default 640)")->check(CLI::Range(16, 4096));
+  sub->add_option("--height", opt->sender.height_px, "Frame height (default 480)")->check(CLI::Range(16, 4096));
+  sub->add_option("--duration", opt->duration_s, "Seconds to stream (default 10)")->check(CLI::PositiveNumber);
+  sub->add_option("--frames", opt->frames, "Frames to stream (overrides --duration)");
+  sub->add_option("--scene", opt->scene, "layouts: the paper's three obstacle layouts in turn; moving: drifting obstacles")
+      ->check(CLI::IsMember({"layouts", "moving"}));
+  sub->add_option("--seed", opt->seed, "Scene seed");
+  sub->add_option("--frames-per-layout", opt->frames_per_layout, "Layout scene: frames before the next layout")
+      ->check(CLI::Range(1, 1000000));
+  registry.add(sub, [opt] {
+    StopSignals::block();
+    ingest::RtpSenderParams params = opt->sender;
+    params.codec = opt->codec == "jpeg" ? ingest::Codec::kJpeg : ingest::Codec::kH264;
+    const std::uint64_t frames =
+        opt->frames > 0 ? opt->frames : static_cast<std::uint64_t>(std::llround(opt->duration_s * params.fps));
+    scene::ObstacleScene scene =
+        opt->scene == "moving"
+            ? scene::ObstacleScene::moving(params.width_px, params.height_px, 6, 3.0, opt->seed)
+            : scene::ObstacleScene::layouts(params.width_px, params.height_px,
+                                            {{1, 9, 10, 11, 12, 13}, {2, 9, 10, 11, 12, 13}, {1, 8}},
+                                            opt->frames_per_layout, opt->seed);
+    ingest::RtpSender sender = ingest::RtpSender::open(params);
+    std::atomic<bool> stop{false};
+    StopSignals signals([&stop] { stop.store(true); }, 0.0);
+    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / params.fps));
+    auto next = std::chrono::steady_clock::now();
+    cv::Mat frame;
+    std::uint64_t sent = 0;
+    for (std::uint64_t i = 0; i < frames && !stop.load(); ++i) {
+      scene.render(i, frame);
+      const core::GrayView y{frame.data, frame.cols, frame.rows, static_cast<std::ptrdiff_t>(frame.step)};
+      if (!sender.push(y, static_cast<std::int64_t>(i) * period.count())) break;
+      ++sent;
+      next += period;
+      std::this_thread::sleep_until(next);
+    }
+    const ingest::Status st = sender.finish();
+    std::fprintf(stderr, "tgboa send: %llu frames to %s:%d (%s)\n", static_cast<unsigned long long>(sent),
+                 params.host.c_str(), params.port, st.ok ? "ok" : st.message.c_str());
+    return st.ok ? kExitOk : kExitFailure;
+  });
+}
+
+}  // namespace tgboa::app

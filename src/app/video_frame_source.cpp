@@ -1,0 +1,76 @@
+#include "video_frame_source.hpp"
+
+#include <algorithm>
+
+#include "tgboa/ingest/ntp_time.hpp"
+
+namespace tgboa::app {
+
+VideoFrameSource::VideoFrameSource(ingest::VideoSource source, bool live, int loops)
+    : source_(std::move(source)), live_(live), loops_(std::max(1, loops)) {}
+
+pipeline::SourceEnd VideoFrameSource::run(pipeline::FrameSink& sink) {
+  std::int64_t pts_offset_ns = 0;
+  std::int64_t last_pts_ns = 0;
+  std::int64_t frame_step_ns = 0;
+  bool sink_stopped = false;
+  for (int loop = 0; loop < loops_; ++loop) {
+    if (stopped_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
+    std::int64_t prev_pts = -1;
+    const ingest::Status st = source_.run([&](const ingest::DecodedFrame& d) {
+      if (sink_stopped) return;
+      pipeline::SourceFrame f;
+      f.y = d.y;
+      const std::int64_t pts = d.pts_ns >= 0 ? d.pts_ns : last_pts_ns - pts_offset_ns + frame_step_ns;
+      if (prev_pts >= 0 && pts > prev_pts) frame_step_ns = pts - prev_pts;
+      prev_pts = pts;
+      f.pts_ns = pts + pts_offset_ns;
+      last_pts_ns = f.pts_ns;
+      f.arrival_ns = d.arrival_ns;
+      f.has_capture_time = d.has_capture_time;
+      f.capture_unix_ns = d.has_capture_time ? ingest::ntp_to_unix_ns(d.capture_ntp_ns) : 0;
+      frames_.fetch_add(1, std::memory_order_relaxed);
+      if (!sink.on_frame(f)) {
+        sink_stopped = true;
+        source_.stop();
+      }
+    });
+    if (!st.ok) return {false, false, st.message};
+    if (!st.eos || sink_stopped) return {true, false, sink_stopped ? "stopped by the pipeline" : "stopped"};
+    // The next loop continues one frame after the last PTS.
+    pts_offset_ns = last_pts_ns + frame_step_ns;
+  }
+  return {true, true, "end of stream"};
+}
+
+void VideoFrameSource::stop() noexcept {
+  stopped_.store(true, std::memory_order_relaxed);
+  source_.stop();
+}
+
+pipeline::SourceStats VideoFrameSource::stats() const noexcept {
+  pipeline::SourceStats s;
+  try {
+    const ingest::SourceStats in = source_.stats();
+    s.frames = frames_.load(std::memory_order_relaxed);
+    s.decoder_errors = in.decoder_warnings + in.bus_errors;
+    s.warnings = in.warnings;
+    s.caps_changes = in.caps_changes;
+    s.packets_lost = in.rtp_packets_lost;
+    s.packets_late = in.rtp_packets_late;
+    s.packets_duplicate = in.rtp_packets_duplicate;
+    s.frames_dropped_at_sink = in.frames_dropped_at_sink;
+    s.invalid_packets = in.rtp_invalid_packets + in.rtp_foreign_packets;
+  } catch (...) {
+    // stats() must not throw into a progress line; counters stay 0.
+  }
+  return s;
+}
+
+std::string VideoFrameSource::describe() const {
+  std::string d = source_.description();
+  if (loops_ > 1) d += " x" + std::to_string(loops_);
+  return d;
+}
+
+}  // namespace tgboa::app

@@ -1,0 +1,2 @@
+add_library(tgboa_flight STATIC closed_loop.cpp)
+target_link_libraries(tgboa_flight PUBLIC tgboa_plan tgboa_control tgboa_dynamics)

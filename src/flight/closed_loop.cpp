@@ -1,0 +1,62 @@
+#include "tgboa/flight/closed_loop.hpp"
+
+namespace tgboa::flight {
+
+dynamics::VehicleParams simulated_vehicle(const dynamics::VehicleParams& vehicle,
+                                          const dynamics::SimulationParams& simulation) noexcept {
+  dynamics::VehicleParams simulated = vehicle;
+  simulated.mass_kg = vehicle.mass_kg * simulation.model_mass_scale;
+  return simulated;
+}
+
+ClosedLoop::ClosedLoop(const dynamics::VehicleParams& vehicle, const dynamics::SimulationParams& simulation,
+                       const control::ControllerParams& controller, const plan::ReferenceParams& reference)
+    : simulation_(simulation),
+      reference_params_(reference),
+      model_(simulated_vehicle(vehicle, simulation)),
+      controller_(vehicle, controller, simulation.step_s),
+      queue_(reference),
+      step_s_(simulation.step_s) {
+  reset();
+}
+
+void ClosedLoop::reset() noexcept {
+  const Eigen::Vector3d p0(simulation_.initial_position_m[0], simulation_.initial_position_m[1],
+                           simulation_.initial_position_m[2]);
+  dynamics::State s = dynamics::State::at_rest(p0);
+  s.vec[dynamics::State::kEuler + 2] = reference_params_.yaw_rad;
+  model_.reset(s);
+  model_.set_external_force(Eigen::Vector3d(simulation_.wind_force_n[0], simulation_.wind_force_n[1],
+                                            simulation_.wind_force_n[2]));
+  controller_.reset();
+  queue_.hold_at(p0);
+  steps_ = 0;
+  saturated_ = false;
+  last_acceleration_m_s2_.setZero();
+}
+
+void ClosedLoop::start_plan(const plan::ReferencePlan& plan) noexcept {
+  plan::ReferenceQueue::Start start;
+  start.position_m = model_.state().position_m();
+  start.velocity_m_s = model_.state().velocity_m_s();
+  start.acceleration_m_s2 = last_acceleration_m_s2_;
+  start.yaw_rad = model_.state().yaw_rad();
+  queue_.start_plan(plan, time_s(), start);
+}
+
+void ClosedLoop::hold_here() noexcept { queue_.hold_at(model_.state().position_m()); }
+
+ClosedLoop::StepResult ClosedLoop::step() noexcept {
+  StepResult r;
+  const double t = time_s();
+  r.reference = queue_.sample(t);
+  const Eigen::Vector3d v_before = model_.state().velocity_m_s();
+  r.control = controller_.compute(model_.state(), r.reference, model_.relative_rotor_speed_rad_s(), saturated_);
+  r.status = model_.step(r.control.u, step_s_, simulation_.substeps);
+  saturated_ = r.status.saturated;
+  last_acceleration_m_s2_ = (model_.state().velocity_m_s() - v_before) / step_s_;
+  ++steps_;
+  return r;
+}
+
+}  // namespace tgboa::flight

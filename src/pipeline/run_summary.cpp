@@ -1,0 +1,133 @@
+#include "tgboa/pipeline/run_summary.hpp"
+
+#include <fmt/format.h>
+
+namespace tgboa::pipeline {
+
+nlohmann::json histogram_json(const core::LatencyHistogram& h) {
+  return {{"count", h.count()},
+          {"mean", h.mean_us()},
+          {"p50", h.percentile_us(0.50)},
+          {"p90", h.percentile_us(0.90)},
+          {"p99", h.percentile_us(0.99)},
+          {"p999", h.percentile_us(0.999)},
+          {"max", h.max_us()}};
+}
+
+namespace {
+nlohmann::json link_json(const LinkCounters& c) { return {{"pushed", c.pushed}, {"dropped", c.dropped}}; }
+}  // namespace
+
+nlohmann::json summary_json(const RunResult& r) {
+  using nlohmann::json;
+  const auto& t = r.telemetry;
+  const auto& c = r.control;
+  const double span_s = static_cast<double>(t.last_arrival_ns - t.first_arrival_ns) / 1e9;
+  json j;
+  j["source"] = r.source;
+  j["mode"] = r.lock_step ? "lock_step" : "live";
+  j["source_end"] = {{"ok", r.source_end.ok}, {"end_of_stream", r.source_end.end_of_stream}, {"message", r.source_end.message}};
+  j["frames"] = {{"received", r.frames_in},
+                 {"processed", r.frames_planned},
+                 {"dropped_no_free_slot", r.dropped_no_slot},
+                 {"decoder_errors", r.source_stats.decoder_errors},
+                 {"caps_changes", r.source_stats.caps_changes},
+                 {"warnings", r.source_stats.warnings},
+                 {"packets_lost", r.source_stats.packets_lost},
+                 {"packets_late", r.source_stats.packets_late},
+                 {"packets_duplicate", r.source_stats.packets_duplicate},
+                 {"dropped_at_appsink", r.source_stats.frames_dropped_at_sink},
+                 {"invalid_packets", r.source_stats.invalid_packets},
+                 {"resized_buffers", r.resized_buffers},
+                 {"fps", span_s > 0 && t.frames > 1 ? static_cast<double>(t.frames - 1) / span_s : 0.0}};
+  j["links"] = {{"ingest_to_binarize", link_json(r.to_binarize)},
+                {"binarize_to_label", link_json(r.to_label)},
+                {"label_to_correlate", link_json(r.to_correlate)},
+                {"correlate_to_plan", link_json(r.to_plan)},
+                {"plan_to_control_mailbox", link_json(r.mailbox)}};
+  j["latency_us"] = {{"ingest", histogram_json(t.ingest)},   {"binarize", histogram_json(t.binarize)},
+                     {"label", histogram_json(t.label)},     {"correlate", histogram_json(t.correlate)},
+                     {"plan", histogram_json(t.plan)},       {"total", histogram_json(t.total)}};
+  if (t.capture_to_plan.count() > 0) j["latency_us"]["capture_to_plan"] = histogram_json(t.capture_to_plan);
+  j["paper_budget_ms"] = {26, 30};
+  j["control"] = {{"steps", c.steps},
+                  {"simulated_s", c.simulated_s},
+                  {"plans_received", c.plans_received},
+                  {"plans_superseded", c.plans_superseded},
+                  {"replans", c.replans},
+                  {"stale_periods", c.stale_periods},
+                  {"saturated_steps", c.saturated_steps},
+                  {"peak_tilt_rad", c.peak_tilt_rad},
+                  {"final_position_m", {c.final_state.position_m().x(), c.final_state.position_m().y(),
+                                        c.final_state.position_m().z()}},
+                  {"final_mode", c.final_mode},
+                  {"final_region", c.final_region},
+                  {"diverged", c.diverged}};
+  if (!r.lock_step) {
+    j["control"]["wake_lateness_us"] = histogram_json(c.wake_lateness);
+    j["control"]["overruns"] = c.overruns;
+    j["control"]["sched_fifo"] = c.realtime_scheduling;
+    j["control"]["mlockall"] = c.memory_locked;
+    if (!c.scheduling_note.empty()) j["control"]["scheduling_note"] = c.scheduling_note;
+  }
+  json events = json::array();
+  for (const auto& e : t.events) {
+    events.push_back({{"t_s", e.t_s}, {"kind", to_string(e.kind)}, {"seq", e.seq}, {"region", e.region},
+                      {"p_m", {e.p_m[0], e.p_m[1], e.p_m[2]}}});
+  }
+  j["events"] = events;
+  j["telemetry"] = {{"records_dropped", t.records_dropped}, {"write_errors", t.write_errors}};
+  if (!t.write_error_message.empty()) j["telemetry"]["write_error"] = t.write_error_message;
+  j["wall_s"] = r.wall_s;
+  j["cpu_s"] = r.cpu_s;
+  j["cpu_us_per_frame"] = r.frames_planned ? r.cpu_s * 1e6 / static_cast<double>(r.frames_planned) : 0.0;
+  return j;
+}
+
+std::string summary_text(const RunResult& r) {
+  const auto& t = r.telemetry;
+  const auto& c = r.control;
+  std::string s;
+  auto out = std::back_inserter(s);
+  fmt::format_to(out, "source: {} ({})\n", r.source, r.lock_step ? "lock-step replay" : "live");
+  if (!r.source_end.ok) fmt::format_to(out, "source error: {}\n", r.source_end.message);
+  fmt::format_to(out, "frames: received {}, processed {}, dropped {} (no free slot), decoder errors {}, lost packets {}\n",
+                 r.frames_in, r.frames_planned, r.dropped_no_slot, r.source_stats.decoder_errors,
+                 r.source_stats.packets_lost);
+  fmt::format_to(out, "latency (us)      p50      p90      p99    p99.9      max\n");
+  auto row = [&](const char* name, const core::LatencyHistogram& h) {
+    if (h.count() == 0) return;
+    fmt::format_to(out, "  {:<12} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f} {:>8.1f}\n", name, h.percentile_us(0.5),
+                   h.percentile_us(0.9), h.percentile_us(0.99), h.percentile_us(0.999), h.max_us());
+  };
+  row("ingest", t.ingest);
+  row("binarize", t.binarize);
+  row("label", t.label);
+  row("correlate", t.correlate);
+  row("plan", t.plan);
+  row("total", t.total);
+  row("capture>plan", t.capture_to_plan);
+  fmt::format_to(out, "  (total: arrival at the appsink to the plan in the controller's mailbox; paper: 26-30 ms)\n");
+  if (!r.lock_step && c.wake_lateness.count() > 0) {
+    fmt::format_to(out, "control: {} steps, wake-up lateness p50 {:.1f} us p99 {:.1f} us max {:.1f} us, {} overruns{}{}\n",
+                   c.steps, c.wake_lateness.percentile_us(0.5), c.wake_lateness.percentile_us(0.99),
+                   c.wake_lateness.max_us(), c.overruns, c.realtime_scheduling ? ", SCHED_FIFO" : "",
+                   c.scheduling_note.empty() ? "" : " (" + c.scheduling_note + ")");
+  } else {
+    fmt::format_to(out, "control: {} steps ({:.2f} s simulated)\n", c.steps, c.simulated_s);
+  }
+  const auto p = c.final_state.position_m();
+  fmt::format_to(out, "flight: {} replans, final position ({:.2f}, {:.2f}, {:.2f}) m, {}{}, peak tilt {:.1f} deg{}\n",
+                 c.replans, p.x(), p.y(), p.z(), c.final_mode,
+                 c.final_region > 0 ? " R" + std::to_string(c.final_region) : "", c.peak_tilt_rad * 57.29577951308232,
+                 c.diverged ? ", DIVERGED" : "");
+  if (t.records_dropped > 0 || t.write_errors > 0) {
+    fmt::format_to(out, "telemetry: {} records dropped, {} write errors {}\n", t.records_dropped, t.write_errors,
+                   t.write_error_message);
+  }
+  fmt::format_to(out, "wall {:.2f} s, cpu {:.2f} s ({:.0f} us per frame)\n", r.wall_s, r.cpu_s,
+                 r.frames_planned ? r.cpu_s * 1e6 / static_cast<double>(r.frames_planned) : 0.0);
+  return s;
+}
+
+}  // namespace tgboa::pipeline

@@ -1,0 +1,175 @@
+// The whole live path on loopback: a real GStreamer sender (x264 or JPEG,
+// RFC 6051 capture stamps) streams known obstacle layouts at 90 fps to
+// 127.0.0.1, the real receiver (udpsrc, jitter buffer, decoder, appsink)
+// feeds the threaded pipeline. At least 99% of the frames sent must be
+// decided, no stage may drop, and every decided frame's free set must equal
+// the layout of the frame the sender sent (found through its capture stamp).
+// Replay of a recorded file: every frame, identical plans twice.
+
+#include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "support/run_process.hpp"
+#include "tgboa/ingest/ntp_time.hpp"
+#include "tgboa/ingest/rtp_sender.hpp"
+#include "tgboa/ingest/video_source.hpp"
+#include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/scene/obstacle_scene.hpp"
+#include "video_frame_source.hpp"
+
+namespace tgboa {
+namespace {
+
+const std::vector<std::vector<int>> kLayouts = {{1, 9, 10, 11, 12, 13}, {2, 9, 10, 11, 12, 13}, {1, 8}};
+constexpr int kFramesPerLayout = 30;
+
+std::vector<int> free_of(const std::vector<int>& blocked) {
+  std::vector<int> free;
+  for (int id = 1; id <= 13; ++id) {
+    if (std::find(blocked.begin(), blocked.end(), id) == blocked.end()) free.push_back(id);
+  }
+  return free;
+}
+
+std::vector<nlohmann::json> read_jsonl(const std::string& path) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
+pipeline::PipelineConfig config_for(const std::string& dir, bool lock_step) {
+  pipeline::PipelineConfig c;
+  c.pipeline.realtime_priority = 0;
+  c.pipeline.lock_memory = false;
+  c.pipeline.max_width_px = 640;
+  c.pipeline.max_height_px = 480;
+  c.telemetry.jsonl_path = dir + "/frames.jsonl";
+  c.telemetry.progress = false;
+  c.lock_step = lock_step;
+  return c;
+}
+
+// A UDP port nobody is using right now (bind to 0, read it back, release it).
+int free_udp_port() {
+  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
+  sockaddr_in a{};
+  a.sin_family = AF_INET;
+  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  a.sin_port = 0;
+  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
+  socklen_t len = sizeof(a);
+  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
+  close(fd);
+  return ntohs(a.sin_port);
+}
+
+
+class LivePipeline : public ::testing::TestWithParam<ingest::Codec> {
+ protected:
+  void SetUp() override { dir_ = testing::make_temp_dir("live"); }
+  void TearDown() override { if (std::getenv("TGBOA_KEEP") == nullptr) std::filesystem::remove_all(dir_); else std::fprintf(stderr, "kept %s\n", dir_.c_str()); }
+  std::string dir_;
+};
+
+TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
+  constexpr int kFrames = 270;  // 3 s at 90 fps
+  const int port = free_udp_port();
+  ingest::IngestParams in;
+  in.codec = GetParam();
+  in.bind_address = "127.0.0.1";
+  app::VideoFrameSource source(ingest::VideoSource::open_rtp(port, in), true, 1);
+
+  ingest::RtpSenderParams out;
+  out.port = port;
+  out.codec = GetParam();
+  ingest::RtpSender sender = ingest::RtpSender::open(out);
+  scene::ObstacleScene scene = scene::ObstacleScene::layouts(640, 480, kLayouts, kFramesPerLayout, 7);
+  const std::int64_t base_unix_ns = 1'700'000'000'000'000'000;  // fixed: frame i is stamped base + i ms
+  std::thread send([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));  // receiver running
+    cv::Mat f;
+    auto next = std::chrono::steady_clock::now();
+    for (int i = 0; i < kFrames; ++i) {
+      scene.render(static_cast<std::uint64_t>(i), f);
+      sender.push({f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)}, i * 11'111'111LL,
+                  ingest::unix_to_ntp_ns(base_unix_ns + i * 1'000'000LL));
+      next += std::chrono::nanoseconds(11'111'111);
+      std::this_thread::sleep_until(next);
+    }
+    (void)sender.finish();
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the last frames arrive
+    source.stop();
+  });
+  const pipeline::RunResult r = pipeline::run_pipeline(config_for(dir_, false), source);
+  send.join();
+
+  ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+  EXPECT_GE(r.frames_planned, static_cast<std::uint64_t>(kFrames) * 99 / 100)
+      << "received " << r.frames_in << ", lost packets " << r.source_stats.packets_lost;
+  EXPECT_EQ(r.dropped_no_slot, 0u);
+  EXPECT_EQ(r.to_binarize.dropped + r.to_label.dropped + r.to_correlate.dropped + r.to_plan.dropped, 0u);
+  const auto lines = read_jsonl(dir_ + "/frames.jsonl");
+  ASSERT_EQ(lines.size(), r.frames_planned);
+  for (const auto& j : lines) {
+    ASSERT_TRUE(j.contains("capture_unix_ns")) << j.dump();
+    const auto sent = (j["capture_unix_ns"].get<std::int64_t>() - base_unix_ns) / 1'000'000;
+    ASSERT_GE(sent, 0);
+    ASSERT_LT(sent, kFrames);
+    // GStreamer 1.22's depayloaders attach a packet's header-extension data
+    // to the next output buffer, so the stamp a frame arrives with is its
+    // own (first frame) or its predecessor's (docs/ingest.md). The frame is
+    // therefore #sent or #sent + 1; both must match exactly.
+    const auto got = j["free"].get<std::vector<int>>();
+    const auto own = free_of(scene.blocked_regions(static_cast<std::uint64_t>(sent)));
+    const auto next = free_of(scene.blocked_regions(static_cast<std::uint64_t>(sent + 1)));
+    EXPECT_TRUE(got == own || got == next) << "frame stamped #" << sent << ": " << j["free"].dump();
+  }
+  EXPECT_GT(r.telemetry.capture_to_plan.count(), 0u);
+}
+
+INSTANTIATE_TEST_SUITE_P(Codecs, LivePipeline, ::testing::Values(ingest::Codec::kH264, ingest::Codec::kJpeg),
+                         [](const auto& p) { return p.param == ingest::Codec::kH264 ? "H264" : "Jpeg"; });
+
+TEST(ReplayPipeline, ProcessesEveryFrameOfAFileIdenticallyTwice) {
+  const std::string dir = testing::make_temp_dir("replay");
+  const std::string file = dir + "/rec.mkv";
+  const auto rec = testing::run_command(
+      "timeout 60 gst-launch-1.0 -q videotestsrc num-buffers=180 pattern=ball ! "
+      "video/x-raw,width=640,height=480,framerate=90/1 ! x264enc tune=zerolatency speed-preset=ultrafast ! "
+      "h264parse ! matroskamux ! filesink location=" + testing::shell_quote(file));
+  ASSERT_EQ(rec.exit_code, 0) << rec.err;
+  std::vector<std::string> runs;
+  for (int n = 0; n < 2; ++n) {
+    const std::string d = dir + "/run" + std::to_string(n);
+    std::filesystem::create_directories(d);
+    app::VideoFrameSource source(ingest::VideoSource::open_file(file, false, ingest::IngestParams{}), false, 2);
+    const pipeline::RunResult r = pipeline::run_pipeline(config_for(d, true), source);
+    ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+    EXPECT_EQ(r.frames_in, 360u);  // two loops of 180
+    EXPECT_EQ(r.frames_planned, 360u);
+    std::string stripped;
+    std::int64_t last_pts = -1;
+    for (auto j : read_jsonl(d + "/frames.jsonl")) {
+      EXPECT_GT(j["pts_ns"].get<std::int64_t>(), last_pts);  // PTS keeps increasing across loops
+      last_pts = j["pts_ns"].get<std::int64_t>();
+      j.erase("latency_us");
+      stripped += j.dump() + "\n";
+    }
+    runs.push_back(stripped);
+  }
+  EXPECT_EQ(runs[0], runs[1]);
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace tgboa
+

@@ -1,0 +1,83 @@
+// Zero heap allocations per frame in steady state, proven with a counting
+// global operator new: a source counts every allocation made by any thread
+// of the process while it delivers frames 200..800 of a live 90 fps run
+// (all stages, the controller at 1 kHz and the telemetry writer included).
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "support/alloc_counter.hpp"
+#include "support/run_process.hpp"
+#include "support/synthetic_frames.hpp"
+#include "tgboa/pipeline/memory_source.hpp"
+#include "tgboa/pipeline/pipeline.hpp"
+
+namespace tgboa::pipeline {
+namespace {
+
+class CountingSource final : public FrameSource {
+ public:
+  CountingSource(std::vector<cv::Mat> frames, std::uint64_t warmup, std::uint64_t measured, bool live)
+      : inner_(std::move(frames), warmup + measured + 90, 90.0, live), warmup_(warmup), measured_(measured) {}
+
+  SourceEnd run(FrameSink& sink) override {
+    struct Tap final : FrameSink {
+      CountingSource* self;
+      FrameSink* next;
+      std::uint64_t n = 0;
+      bool on_frame(const SourceFrame& f) noexcept override {
+        if (n == self->warmup_) self->start_ = bench::allocation_count();
+        if (n == self->warmup_ + self->measured_) self->end_ = bench::allocation_count();
+        ++n;
+        return next->on_frame(f);
+      }
+    } tap;
+    tap.self = this;
+    tap.next = &sink;
+    return inner_.run(tap);
+  }
+  void stop() noexcept override { inner_.stop(); }
+  [[nodiscard]] bool live() const noexcept override { return inner_.live(); }
+  [[nodiscard]] SourceStats stats() const noexcept override { return inner_.stats(); }
+  [[nodiscard]] std::string describe() const override { return "counting " + inner_.describe(); }
+
+  [[nodiscard]] std::uint64_t allocations() const noexcept { return end_ - start_; }
+
+ private:
+  MemoryFrameSource inner_;
+  std::uint64_t warmup_, measured_;
+  std::uint64_t start_ = 0, end_ = 0;
+};
+
+std::vector<cv::Mat> frames() {
+  const vision::RegionGrid grid(640, 480, 4, 4);
+  return {testing::frame_with_objects_in(grid, {1, 9, 10, 11, 12, 13}, 1),
+          testing::frame_with_objects_in(grid, {2, 9, 10, 11, 12, 13}, 2),
+          testing::frame_with_objects_in(grid, {1, 8}, 3), testing::random_object_frame(640, 480, 9, 4)};
+}
+
+void expect_no_allocations(bool live) {
+  const std::string dir = testing::make_temp_dir("alloc");
+  PipelineConfig c;
+  c.pipeline.realtime_priority = 0;
+  c.pipeline.lock_memory = false;
+  c.pipeline.max_width_px = 640;
+  c.pipeline.max_height_px = 480;
+  c.telemetry.jsonl_path = dir + "/frames.jsonl";
+  c.telemetry.control_csv_path = dir + "/control.csv";
+  c.telemetry.progress = false;
+  c.lock_step = !live;
+  CountingSource source(frames(), 200, 600, live);
+  const RunResult r = run_pipeline(c, source);
+  std::filesystem::remove_all(dir);
+  ASSERT_GE(r.frames_planned, 790u);
+  EXPECT_EQ(source.allocations(), 0u) << "heap allocations while 600 frames went through the "
+                                      << (live ? "live" : "lock-step") << " pipeline";
+}
+
+TEST(PipelineAllocations, NoneInSteadyStateLive) { expect_no_allocations(true); }
+TEST(PipelineAllocations, NoneInSteadyStateLockStep) { expect_no_allocations(false); }
+
+}  // namespace
+}  // namespace tgboa::pipeline

@@ -1,0 +1,152 @@
+// The threaded pipeline end to end on an in-process source (the GStreamer
+// paths are in tests/integration): every frame accounted for, every free set
+// equal to the known layout, lock-step replay deterministic, clean stop.
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "support/run_process.hpp"
+#include "support/synthetic_frames.hpp"
+#include "tgboa/pipeline/memory_source.hpp"
+#include "tgboa/pipeline/pipeline.hpp"
+
+namespace tgboa::pipeline {
+namespace {
+
+// Layouts cycled by the source: frame seq uses layouts[seq % 4].
+const std::vector<std::vector<int>> kLayouts = {{1, 9, 10, 11, 12, 13}, {2, 9, 10, 11, 12, 13}, {1, 8}, {}};
+
+std::vector<cv::Mat> layout_frames() {
+  const vision::RegionGrid grid(640, 480, 4, 4);
+  std::vector<cv::Mat> frames;
+  for (std::size_t i = 0; i < kLayouts.size(); ++i) {
+    frames.push_back(testing::frame_with_objects_in(grid, kLayouts[i], 500u + static_cast<unsigned>(i)));
+  }
+  return frames;
+}
+
+std::vector<int> expected_free(std::uint64_t seq) {
+  std::vector<int> free;
+  const auto& blocked = kLayouts[seq % kLayouts.size()];
+  for (int id = 1; id <= 13; ++id) {
+    if (std::find(blocked.begin(), blocked.end(), id) == blocked.end()) free.push_back(id);
+  }
+  return free;
+}
+
+PipelineConfig test_config(const std::string& dir, bool lock_step) {
+  PipelineConfig c;
+  c.pipeline.realtime_priority = 0;  // tests share the machine
+  c.pipeline.lock_memory = false;
+  c.pipeline.max_width_px = 640;
+  c.pipeline.max_height_px = 480;
+  c.telemetry.jsonl_path = dir + "/frames.jsonl";
+  c.telemetry.control_csv_path = dir + "/control.csv";
+  c.telemetry.progress = false;
+  c.lock_step = lock_step;
+  c.vision.min_contrast_levels = 40;  // the empty layout must come out all free
+  return c;
+}
+
+std::vector<nlohmann::json> read_jsonl(const std::string& path) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(path);
+  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+  return out;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = testing::make_temp_dir("pipeline"); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string dir_;
+};
+
+TEST_F(PipelineTest, ReplayProcessesEveryFrameAndIsDeterministic) {
+  constexpr std::uint64_t kFrames = 450;  // 5 s at 90 fps
+  std::vector<std::string> jsonl_without_clock, csv;
+  for (int run = 0; run < 2; ++run) {
+    const std::string d = dir_ + "/run" + std::to_string(run);
+    std::filesystem::create_directories(d);
+    MemoryFrameSource source(layout_frames(), kFrames, 90.0, false);
+    const RunResult r = run_pipeline(test_config(d, true), source);
+    ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+    EXPECT_EQ(r.frames_in, kFrames);
+    EXPECT_EQ(r.frames_planned, kFrames);
+    EXPECT_EQ(r.dropped_no_slot, 0u);
+    EXPECT_EQ(r.telemetry.records_dropped, 0u);
+    EXPECT_FALSE(r.control.diverged);
+    EXPECT_NEAR(r.control.simulated_s, (kFrames - 1) / 90.0, 2e-3);  // PTS of the last frame
+    const auto lines = read_jsonl(d + "/frames.jsonl");
+    ASSERT_EQ(lines.size(), kFrames);
+    std::string stripped;
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      const auto& j = lines[i];
+      ASSERT_EQ(j["seq"].get<std::uint64_t>(), i);
+      ASSERT_EQ(j["free"].get<std::vector<int>>(), expected_free(i)) << "frame " << i;
+      for (const char* k : {"pts_ns", "threshold", "selected", "flown", "latency_us"}) ASSERT_TRUE(j.contains(k)) << k;
+      for (const char* k : {"binarize", "label", "correlate", "plan", "total"}) ASSERT_TRUE(j["latency_us"].contains(k));
+      auto copy = j;
+      copy.erase("latency_us");  // the only wall-clock field
+      stripped += copy.dump() + "\n";
+    }
+    jsonl_without_clock.push_back(stripped);
+    csv.push_back(slurp(d + "/control.csv"));
+  }
+  EXPECT_EQ(jsonl_without_clock[0], jsonl_without_clock[1]);
+  EXPECT_EQ(csv[0], csv[1]) << "lock-step flights must be bit-for-bit identical";
+  EXPECT_GT(std::count(csv[0].begin(), csv[0].end(), '\n'), 400);
+}
+
+TEST_F(PipelineTest, LiveAt90FpsKeepsUpAndDecidesEveryFrameCorrectly) {
+  constexpr std::uint64_t kFrames = 270;  // 3 s
+  MemoryFrameSource source(layout_frames(), kFrames, 90.0, true);
+  const RunResult r = run_pipeline(test_config(dir_, false), source);
+  ASSERT_TRUE(r.source_end.ok);
+  EXPECT_EQ(r.frames_in, kFrames);
+  EXPECT_GE(r.frames_planned, kFrames * 99 / 100);
+  EXPECT_EQ(r.to_binarize.dropped + r.to_label.dropped + r.to_correlate.dropped + r.to_plan.dropped, 0u);
+  const auto lines = read_jsonl(dir_ + "/frames.jsonl");
+  EXPECT_EQ(lines.size(), r.frames_planned);
+  for (const auto& j : lines) {
+    ASSERT_EQ(j["free"].get<std::vector<int>>(), expected_free(j["seq"].get<std::uint64_t>()));
+  }
+  EXPECT_GT(r.control.steps, 2500u);  // ~1 kHz for 3 s
+  EXPECT_GT(r.control.wake_lateness.count(), 2500u);
+  EXPECT_GE(r.control.replans, 1u);
+}
+
+TEST_F(PipelineTest, StopMidStreamEndsCleanlyWithCompleteJsonl) {
+  MemoryFrameSource source(layout_frames(), 1'000'000, 90.0, true);
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    source.stop();
+  });
+  const RunResult r = run_pipeline(test_config(dir_, false), source);
+  stopper.join();
+  EXPECT_LT(r.wall_s, 5.0);
+  const std::string text = slurp(dir_ + "/frames.jsonl");
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');
+  EXPECT_EQ(read_jsonl(dir_ + "/frames.jsonl").size(), r.frames_planned);  // every line parses
+}
+
+TEST_F(PipelineTest, UnwritableOutputFailsBeforeStarting) {
+  PipelineConfig c = test_config(dir_, true);
+  c.telemetry.jsonl_path = "/nonexistent/dir/frames.jsonl";
+  MemoryFrameSource source(layout_frames(), 10, 90.0, false);
+  EXPECT_THROW((void)run_pipeline(c, source), std::runtime_error);
+  EXPECT_EQ(source.stats().frames, 0u);
+}
+
+}  // namespace
+}  // namespace tgboa::pipeline
