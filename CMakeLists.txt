@@ -30,6 +30,11 @@ if(TGBOA_SANITIZE)
   list(JOIN TGBOA_SANITIZE "," _san)
   target_compile_options(tgboa_options INTERFACE -fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   target_link_options(tgboa_options INTERFACE -fsanitize=${_san})
+  if("thread" IN_LIST TGBOA_SANITIZE AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    # GCC warns that TSan does not model atomic_thread_fence, which moodycamel's
+    # queues use; reports inside them are then judged against tests/tsan.supp.
+    target_compile_options(tgboa_options INTERFACE -Wno-tsan)
+  endif()
 endif()
 target_include_directories(tgboa_options INTERFACE ${PROJECT_SOURCE_DIR}/include)
 

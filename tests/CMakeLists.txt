@@ -43,5 +43,5 @@ add_dependencies(simulate_cli_test tgboa)
 tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp ingest/tsan_options.cpp
                LIBS tgboa_ingest
                LABELS integration)
-tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS tgboa_app_lib LABELS integration)
+tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp ingest/tsan_options.cpp LIBS tgboa_app_lib LABELS integration)
 target_include_directories(integration_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)

@@ -7,16 +7,13 @@
 // Replay of a recorded file: every frame, identical plans twice.
 
 #include <gtest/gtest.h>
-#include <arpa/inet.h>
-#include <netinet/in.h>
-#include <sys/socket.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "ingest/ingest_test_support.hpp"
 #include "support/run_process.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
@@ -58,21 +55,6 @@ pipeline::PipelineConfig config_for(const std::string& dir, bool lock_step) {
   return c;
 }
 
-// A UDP port nobody is using right now (bind to 0, read it back, release it).
-int free_udp_port() {
-  const int fd = socket(AF_INET, SOCK_DGRAM, 0);
-  sockaddr_in a{};
-  a.sin_family = AF_INET;
-  a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  a.sin_port = 0;
-  bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof(a));
-  socklen_t len = sizeof(a);
-  getsockname(fd, reinterpret_cast<sockaddr*>(&a), &len);
-  close(fd);
-  return ntohs(a.sin_port);
-}
-
-
 class LivePipeline : public ::testing::TestWithParam<ingest::Codec> {
  protected:
   void SetUp() override { dir_ = testing::make_temp_dir("live"); }
@@ -82,7 +64,7 @@ class LivePipeline : public ::testing::TestWithParam<ingest::Codec> {
 
 TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
   constexpr int kFrames = 270;  // 3 s at 90 fps
-  const int port = free_udp_port();
+  const int port = ingest::testing::free_udp_port();
   ingest::IngestParams in;
   in.codec = GetParam();
   in.bind_address = "127.0.0.1";
@@ -113,9 +95,13 @@ TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
   send.join();
 
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
-  EXPECT_GE(r.frames_planned, static_cast<std::uint64_t>(kFrames) * 99 / 100)
+  // Under TSan the codecs manage a few frames a second: throughput is only
+  // checked in normal builds, correctness of every frame always.
+  EXPECT_GE(r.frames_planned, ingest::testing::required_frames(kFrames, 0.99))
       << "received " << r.frames_in << ", lost packets " << r.source_stats.packets_lost;
-  EXPECT_EQ(r.dropped_no_slot, 0u);
+  if (!ingest::testing::kUnderTsan) {
+    EXPECT_EQ(r.dropped_no_slot, 0u);
+  }
   EXPECT_EQ(r.to_binarize.dropped + r.to_label.dropped + r.to_correlate.dropped + r.to_plan.dropped, 0u);
   const auto lines = read_jsonl(dir_ + "/frames.jsonl");
   ASSERT_EQ(lines.size(), r.frames_planned);
@@ -133,7 +119,9 @@ TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
     const auto next = free_of(scene.blocked_regions(static_cast<std::uint64_t>(sent + 1)));
     EXPECT_TRUE(got == own || got == next) << "frame stamped #" << sent << ": " << j["free"].dump();
   }
-  EXPECT_GT(r.telemetry.capture_to_plan.count(), 0u);
+  if (!ingest::testing::kUnderTsan) {
+    EXPECT_GT(r.telemetry.capture_to_plan.count(), 0u);
+  }
 }
 
 INSTANTIATE_TEST_SUITE_P(Codecs, LivePipeline, ::testing::Values(ingest::Codec::kH264, ingest::Codec::kJpeg),
