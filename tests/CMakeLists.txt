@@ -45,3 +45,6 @@ tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_sour
                LABELS integration)
 tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp ingest/tsan_options.cpp LIBS tgboa_app_lib LABELS integration)
 target_include_directories(integration_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
+tgboa_add_test(run_cli_test SOURCES app/run_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
+               LABELS integration)
+add_dependencies(run_cli_test tgboa)
