@@ -1,2 +1,7 @@
 add_library(tgboa_vision STATIC otsu.cpp components.cpp region_grid.cpp correlator.cpp)
 target_link_libraries(tgboa_vision PUBLIC tgboa_core)
+# GCC's -O2 uses the "very cheap" vectoriser cost model, which leaves the
+# per-pixel threshold loop scalar (it needs an epilogue); measured 3x slower.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(tgboa_vision PRIVATE -fvect-cost-model=dynamic)
+endif()

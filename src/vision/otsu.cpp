@@ -7,24 +7,32 @@
 namespace tgboa::vision {
 
 void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept {
-  // Four interleaved sub-histograms break the store-to-load dependency that a
-  // single histogram has on runs of equal pixels (flat backgrounds), which is
-  // the common case in these frames.
-  std::array<std::array<std::uint32_t, 256>, 4> sub{};
+  // Eight interleaved sub-histograms fed from 64-bit loads: a flat, noisy
+  // background hits few bins, and with one table the increments of equal
+  // pixels serialise on store-to-load forwarding. Eight tables (8 KiB, in
+  // L1) keep consecutive pixels independent.
+  std::array<std::array<std::uint32_t, 256>, 8> sub{};
   for (int y = 0; y < gray.height_px; ++y) {
     const std::uint8_t* p = gray.row(y);
     int x = 0;
-    for (; x + 4 <= gray.width_px; x += 4) {
-      ++sub[0][p[x]];
-      ++sub[1][p[x + 1]];
-      ++sub[2][p[x + 2]];
-      ++sub[3][p[x + 3]];
+    for (; x + 8 <= gray.width_px; x += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p + x, 8);
+      ++sub[0][w & 0xFF];
+      ++sub[1][(w >> 8) & 0xFF];
+      ++sub[2][(w >> 16) & 0xFF];
+      ++sub[3][(w >> 24) & 0xFF];
+      ++sub[4][(w >> 32) & 0xFF];
+      ++sub[5][(w >> 40) & 0xFF];
+      ++sub[6][(w >> 48) & 0xFF];
+      ++sub[7][w >> 56];
     }
     for (; x < gray.width_px; ++x) ++sub[0][p[x]];
   }
-  for (int i = 0; i < 256; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    out[k] = sub[0][k] + sub[1][k] + sub[2][k] + sub[3][k];
+  for (std::size_t k = 0; k < 256; ++k) {
+    std::uint32_t sum = 0;
+    for (const auto& h : sub) sum += h[k];
+    out[k] = sum;
   }
 }
 
@@ -85,6 +93,14 @@ int otsu_threshold(const core::GrayView& gray) noexcept {
   return otsu_threshold(h);
 }
 
+namespace {
+// GCC honours restrict on parameters only, hence a function per row.
+void threshold_row(const std::uint8_t* __restrict src, std::uint8_t* __restrict dst, std::size_t width,
+                   std::uint8_t t, std::uint8_t flip) noexcept {
+  for (std::size_t x = 0; x < width; ++x) dst[x] = static_cast<std::uint8_t>((src[x] > t ? 0xFF : 0x00) ^ flip);
+}
+}  // namespace
+
 int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept {
   compute_histogram(gray, histogram_);
   const int threshold = otsu_threshold(histogram_);
@@ -99,14 +115,12 @@ int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noex
     }
   }
   const auto t = static_cast<std::uint8_t>(threshold);
-  // Branch-free compare so the compiler vectorises the row loop.
-  const std::uint8_t on_above = polarity_ == Polarity::kBright ? 0xFF : 0x00;
-  const std::uint8_t on_below = static_cast<std::uint8_t>(~on_above);
-  for (int y = 0; y < gray.height_px; ++y) {
-    const std::uint8_t* src = gray.row(y);
-    std::uint8_t* dst = mask.row(y);
-    for (int x = 0; x < gray.width_px; ++x) dst[x] = src[x] > t ? on_above : on_below;
-  }
+  // 0xFF where src > t, xor-flipped for dark objects. Written so that GCC's
+  // -O2 ("very cheap" cost model) vectorises it: restrict pointers (no
+  // run-time alias check) and no select between two variables.
+  const std::uint8_t flip = polarity_ == Polarity::kBright ? 0x00 : 0xFF;
+  const auto w = static_cast<std::size_t>(gray.width_px);
+  for (int y = 0; y < gray.height_px; ++y) threshold_row(gray.row(y), mask.row(y), w, t, flip);
   return threshold;
 }
 
