@@ -7,3 +7,7 @@ target_link_libraries(vision_bench PRIVATE tgboa_plan tgboa_test_support tgboa_a
 
 add_executable(control_bench control_bench.cpp)
 target_link_libraries(control_bench PRIVATE tgboa_plan tgboa_control tgboa_dynamics tgboa_alloc_counter benchmark::benchmark)
+
+# One hop of core::SpscRing between two threads (ping-pong), as the pipeline's stages use it.
+add_executable(ring_bench ring_bench.cpp)
+target_link_libraries(ring_bench PRIVATE tgboa_core tgboa_alloc_counter benchmark::benchmark)

@@ -2,11 +2,18 @@
 # One GoogleTest binary per module; tests are discovered into CTest.
 function(tgboa_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
-  add_executable(${name} ${T_SOURCES})
+  # tsan_options.cpp: suppressions and GLib set-up under TSan, empty otherwise.
+  add_executable(${name} ${T_SOURCES} ${PROJECT_SOURCE_DIR}/tests/support/tsan_options.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} tgboa_test_support GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE TGBOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                                              TGBOA_CLI_PATH="$<TARGET_FILE:tgboa>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}")
+  # Tests that stream at 90 fps in real time run alone: a parallel test
+  # starving the receiver for 20 ms would drop frames and fail them.
+  set(serial FALSE)
+  if("integration" IN_LIST T_LABELS OR "pipeline" IN_LIST T_LABELS OR "bench" IN_LIST T_LABELS)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
 add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp)
@@ -40,11 +47,14 @@ tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgb
                LABELS pipeline)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(simulate_cli_test tgboa)
-tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp ingest/tsan_options.cpp
+tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp
                LIBS tgboa_ingest
                LABELS integration)
-tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp ingest/tsan_options.cpp LIBS tgboa_app_lib LABELS integration)
+tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS tgboa_app_lib LABELS integration)
 target_include_directories(integration_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
 tgboa_add_test(run_cli_test SOURCES app/run_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS integration)
 add_dependencies(run_cli_test tgboa)
+tgboa_add_test(bench_cli_test SOURCES app/bench_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
+               LABELS bench)
+add_dependencies(bench_cli_test tgboa)

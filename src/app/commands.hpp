@@ -49,5 +49,6 @@ void add_params_command(CLI::App& app, CommandRegistry& registry);
 void add_live_command(CLI::App& app, CommandRegistry& registry);
 void add_replay_command(CLI::App& app, CommandRegistry& registry);
 void add_send_command(CLI::App& app, CommandRegistry& registry);
+void add_bench_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace tgboa::app

@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "python_tools.hpp"
 #include "tgboa/app/profile.hpp"
 #include "tgboa/control/backstepping_controller.hpp"
 #include "tgboa/control/tracking_metrics.hpp"
@@ -31,10 +32,6 @@
 #include "tgboa/dynamics/quadrotor_model.hpp"
 #include "tgboa/plan/reference_plan.hpp"
 #include "tgboa/plan/reference_queue.hpp"
-
-#ifndef TGBOA_TOOLS_DIR
-#define TGBOA_TOOLS_DIR "tools"
-#endif
 
 namespace tgboa::app {
 
@@ -204,28 +201,8 @@ class CsvWriter {
   std::string buffer_;
 };
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char ch : s) {
-    if (ch == '\'') {
-      out += "'\\''";
-    } else {
-      out += ch;
-    }
-  }
-  return out + "'";
-}
-
 void run_plot(const std::string& csv_path, const std::string& png_path, const std::string& title) {
-  const char* script_env = std::getenv("TGBOA_PLOT_SCRIPT");
-  const char* python_env = std::getenv("TGBOA_PYTHON");
-  const std::string script = script_env != nullptr ? script_env : std::string(TGBOA_TOOLS_DIR) + "/plot_flight.py";
-  const std::string python = python_env != nullptr ? python_env : "python3";
-  if (!std::filesystem::exists(script)) throw std::runtime_error("--plot: plot script not found: " + script);
-  const std::string cmd = shell_quote(python) + " " + shell_quote(script) + " " + shell_quote(csv_path) + " " +
-                          shell_quote(png_path) + " --title " + shell_quote(title);
-  const int rc = std::system(cmd.c_str());
-  if (rc != 0) throw std::runtime_error(fmt::format("--plot: '{}' failed (status {})", cmd, rc));
+  run_python_tool(tool_script("plot_flight.py", "TGBOA_PLOT_SCRIPT"), {csv_path, png_path, "--title", title}, "--plot");
 }
 
 int run_simulate(const SimulateOptions& opt) {

@@ -39,7 +39,10 @@ TEST_F(RunCli, SigintStopsLiveCleanlyWithSummaryAndCompleteJsonl) {
   EXPECT_NE(r.out.find("latency (us)"), std::string::npos) << r.out;
   std::ifstream in(summary);
   const auto s = nlohmann::json::parse(in);
-  EXPECT_GT(s["frames"]["processed"].get<int>(), 30);
+  // Under TSan the instrumented encoder manages a few frames a second.
+  if (!ingest::testing::kUnderTsan) {
+    EXPECT_GT(s["frames"]["processed"].get<int>(), 30);
+  }
   std::ifstream lines(jsonl);
   int n = 0;
   for (std::string line; std::getline(lines, line); ++n) {

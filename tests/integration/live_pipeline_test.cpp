@@ -110,10 +110,9 @@ TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
     const auto sent = (j["capture_unix_ns"].get<std::int64_t>() - base_unix_ns) / 1'000'000;
     ASSERT_GE(sent, 0);
     ASSERT_LT(sent, kFrames);
-    // GStreamer 1.22's depayloaders attach a packet's header-extension data
-    // to the next output buffer, so the stamp a frame arrives with is its
-    // own (first frame) or its predecessor's (docs/ingest.md). The frame is
-    // therefore #sent or #sent + 1; both must match exactly.
+    // Observed: the stamp identifies the frame only to within one (the frame
+    // stamped k shows frame k or k + 1; docs/ingest.md, open question), so
+    // either must match exactly.
     const auto got = j["free"].get<std::vector<int>>();
     const auto own = free_of(scene.blocked_regions(static_cast<std::uint64_t>(sent)));
     const auto next = free_of(scene.blocked_regions(static_cast<std::uint64_t>(sent + 1)));

@@ -133,12 +133,14 @@ TEST_F(PipelineTest, LiveAt90FpsKeepsUpAndDecidesEveryFrameCorrectly) {
 TEST_F(PipelineTest, StopMidStreamEndsCleanlyWithCompleteJsonl) {
   MemoryFrameSource source(layout_frames(), 1'000'000, 90.0, true);
   std::thread stopper([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(400));
+    // Stop once frames are flowing (bounded: 20 s), so slow sanitizer
+    // builds still stop mid-stream rather than before the first frame.
+    for (int i = 0; i < 400 && source.stats().frames < 30; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
     source.stop();
   });
   const RunResult r = run_pipeline(test_config(dir_, false), source);
   stopper.join();
-  EXPECT_LT(r.wall_s, 5.0);
+  EXPECT_LT(r.wall_s, 30.0);
   const std::string text = slurp(dir_ + "/frames.jsonl");
   ASSERT_FALSE(text.empty());
   EXPECT_EQ(text.back(), '\n');

@@ -1,4 +1,5 @@
-// ThreadSanitizer set-up of the ingest tests; in other builds this file is empty.
+// ThreadSanitizer set-up of every test binary (tgboa_add_test links it); in
+// other builds this file is empty.
 //
 // 1. Loads tests/ingest/tsan.supp without any environment set-up (ctest runs
 //    the binary directly): the TSan runtime reads __tsan_default_options().
@@ -19,7 +20,7 @@
 #include <vector>
 
 extern "C" const char* __tsan_default_options() {
-  return "suppressions=" TGBOA_SOURCE_DIR "/tests/ingest/tsan.supp";
+  return "suppressions=" TGBOA_SOURCE_DIR "/tests/support/tsan.supp";
 }
 
 namespace {
