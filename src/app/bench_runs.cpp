@@ -68,18 +68,9 @@ double make_recording(const std::string& path, const SceneSpec& spec) {
 }
 
 pipeline::PipelineConfig bench_config(const Profile& p, bool lock_step, const std::string& jsonl) {
-  pipeline::PipelineConfig c;
-  c.vision = p.vision;
-  c.camera = p.camera;
-  c.plan = p.plan;
-  c.pipeline = p.pipeline;
-  c.vehicle = p.vehicle;
-  c.simulation = p.simulation;
-  c.control = p.control;
-  c.reference = p.reference;
+  pipeline::PipelineConfig c = pipeline_config(p, lock_step);
   c.telemetry.jsonl_path = jsonl;
   c.telemetry.progress = false;
-  c.lock_step = lock_step;
   return c;
 }
 

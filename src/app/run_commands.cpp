@@ -57,20 +57,10 @@ void check_writable(const std::string& path, const char* flag) {
 }
 
 pipeline::PipelineConfig make_config(const Profile& p, const RunOutputs& o, bool lock_step) {
-  pipeline::PipelineConfig c;
-  c.vision = p.vision;
-  c.camera = p.camera;
-  c.plan = p.plan;
-  c.pipeline = p.pipeline;
-  c.vehicle = p.vehicle;
-  c.simulation = p.simulation;
-  c.control = p.control;
-  c.reference = p.reference;
+  pipeline::PipelineConfig c = pipeline_config(p, lock_step);
   c.telemetry.jsonl_path = o.jsonl;
   c.telemetry.control_csv_path = o.csv;
   c.telemetry.progress = !o.quiet;
-  c.telemetry.progress_period_s = p.pipeline.progress_period_s;
-  c.lock_step = lock_step;
   c.forced_region = o.select;
   return c;
 }

@@ -1,5 +1,6 @@
 #include "gst_support.hpp"
 
+#include <cstring>
 #include <mutex>
 
 #include "tgboa/core/config_error.hpp"
@@ -82,6 +83,31 @@ std::string pending_error(GstBus* bus) {
   std::string text = message_text(message);
   gst_message_unref(message);
   return text;
+}
+
+GstBuffer* gray_frame_buffer(const GstVideoInfo& info, const core::GrayView& y, std::int64_t pts_ns,
+                             std::int64_t duration_ns) {
+  GstBuffer* buffer = gst_buffer_new_allocate(nullptr, info.size, nullptr);
+  GstVideoFrame frame;
+  if (!gst_video_frame_map(&frame, &info, buffer, GST_MAP_WRITE)) {
+    gst_buffer_unref(buffer);
+    return nullptr;
+  }
+  auto* dst = static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, 0));
+  const int dst_stride = GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0);
+  for (int row = 0; row < y.height_px; ++row) {
+    std::memcpy(dst + static_cast<std::ptrdiff_t>(row) * dst_stride, y.row(row), static_cast<std::size_t>(y.width_px));
+  }
+  for (guint plane = 1; plane < GST_VIDEO_FRAME_N_PLANES(&frame); ++plane) {
+    auto* chroma = static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, plane));
+    const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(&frame, plane);
+    const int rows = GST_VIDEO_FRAME_COMP_HEIGHT(&frame, plane);
+    std::memset(chroma, 128, static_cast<std::size_t>(stride) * static_cast<std::size_t>(rows));
+  }
+  gst_video_frame_unmap(&frame);
+  GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(pts_ns);
+  GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(duration_ns);
+  return buffer;
 }
 
 }  // namespace tgboa::ingest::detail

@@ -3,9 +3,12 @@
 // initialisation, element creation with a clear error, and bus message text.
 
 #include <gst/gst.h>
+#include <gst/video/video.h>
 
 #include <string>
 #include <string_view>
+
+#include "tgboa/core/gray_view.hpp"
 
 namespace tgboa::ingest::detail {
 
@@ -24,5 +27,12 @@ void ensure_gst_init();
 
 // Pops messages until an error is found or the bus is empty; returns its text or "".
 [[nodiscard]] std::string pending_error(GstBus* bus);
+
+// A new raw frame of `info`'s format (planar YUV, e.g. I420) holding y as its
+// luma plane and neutral grey (128) chroma, with PTS and duration set; the
+// encoders of RtpSender and VideoFileWriter take it. nullptr if the buffer
+// cannot be mapped. y must have info's size.
+[[nodiscard]] GstBuffer* gray_frame_buffer(const GstVideoInfo& info, const core::GrayView& y, std::int64_t pts_ns,
+                                           std::int64_t duration_ns);
 
 }  // namespace tgboa::ingest::detail

@@ -114,27 +114,11 @@ bool RtpSender::push(const core::GrayView& y, std::int64_t pts_ns, std::int64_t 
     s.failed = true;
     return false;
   }
-  GstBuffer* buffer = gst_buffer_new_allocate(nullptr, s.info.size, nullptr);
-  GstVideoFrame frame;
-  if (!gst_video_frame_map(&frame, &s.info, buffer, GST_MAP_WRITE)) {
-    gst_buffer_unref(buffer);
+  GstBuffer* buffer = detail::gray_frame_buffer(s.info, y, pts_ns, 1'000'000'000LL / s.params.fps);
+  if (buffer == nullptr) {
     s.failed = true;
     return false;
   }
-  auto* dst = static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, 0));
-  const int dst_stride = GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0);
-  for (int row = 0; row < y.height_px; ++row) {
-    std::memcpy(dst + static_cast<std::ptrdiff_t>(row) * dst_stride, y.row(row), static_cast<std::size_t>(y.width_px));
-  }
-  for (int plane = 1; plane < 3; ++plane) {
-    auto* chroma = static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, plane));
-    const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(&frame, plane);
-    const int rows = GST_VIDEO_FRAME_COMP_HEIGHT(&frame, plane);
-    std::memset(chroma, 128, static_cast<std::size_t>(stride) * static_cast<std::size_t>(rows));
-  }
-  gst_video_frame_unmap(&frame);
-  GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(pts_ns);
-  GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(kNsPerS / s.params.fps);
   if (s.params.ntp_extension) {
     // rtphdrextntp64 writes the time it finds in this meta; the encoder copies
     // the meta from raw frame to encoded frame.

@@ -104,27 +104,11 @@ bool VideoFileWriter::push(const core::GrayView& y, std::int64_t pts_ns) {
     s.failed = true;
     return false;
   }
-  GstBuffer* buffer = gst_buffer_new_allocate(nullptr, s.info.size, nullptr);
-  GstVideoFrame frame;
-  if (!gst_video_frame_map(&frame, &s.info, buffer, GST_MAP_WRITE)) {
-    gst_buffer_unref(buffer);
+  GstBuffer* buffer = detail::gray_frame_buffer(s.info, y, pts_ns, 1'000'000'000LL / s.settings.fps);
+  if (buffer == nullptr) {
     s.failed = true;
     return false;
   }
-  auto* dst = static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, 0));
-  const int dst_stride = GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0);
-  for (int row = 0; row < y.height_px; ++row) {
-    std::memcpy(dst + static_cast<std::ptrdiff_t>(row) * dst_stride, y.row(row), static_cast<std::size_t>(y.width_px));
-  }
-  for (int plane = 1; plane < 3; ++plane) {
-    auto* chroma = static_cast<std::uint8_t*>(GST_VIDEO_FRAME_PLANE_DATA(&frame, plane));
-    const int stride = GST_VIDEO_FRAME_PLANE_STRIDE(&frame, plane);
-    const int rows = GST_VIDEO_FRAME_COMP_HEIGHT(&frame, plane);
-    std::memset(chroma, 128, static_cast<std::size_t>(stride) * static_cast<std::size_t>(rows));
-  }
-  gst_video_frame_unmap(&frame);
-  GST_BUFFER_PTS(buffer) = static_cast<GstClockTime>(pts_ns);
-  GST_BUFFER_DURATION(buffer) = static_cast<GstClockTime>(GST_SECOND / static_cast<GstClockTime>(s.settings.fps));
   if (gst_app_src_push_buffer(GST_APP_SRC(s.appsrc), buffer) != GST_FLOW_OK) {
     s.failed = true;
     return false;

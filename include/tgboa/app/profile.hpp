@@ -9,6 +9,7 @@
 #include "tgboa/dynamics/simulation_params.hpp"
 #include "tgboa/dynamics/vehicle_params.hpp"
 #include "tgboa/ingest/ingest_params.hpp"
+#include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/pipeline/pipeline_params.hpp"
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/plan/reference_params.hpp"
@@ -55,5 +56,8 @@ struct Profile {
 // The built-in default (the paper's settings), or the profile in path.
 // Throws core::ConfigError naming the key on any problem.
 [[nodiscard]] Profile load_profile(const std::string& path);
+
+// The pipeline's settings from a profile (telemetry outputs left empty).
+[[nodiscard]] pipeline::PipelineConfig pipeline_config(const Profile& profile, bool lock_step);
 
 }  // namespace tgboa::app
