@@ -30,6 +30,7 @@
 #include "tgboa/control/tracking_metrics.hpp"
 #include "tgboa/core/param_docs.hpp"
 #include "tgboa/dynamics/quadrotor_model.hpp"
+#include "tgboa/flight/closed_loop.hpp"
 #include "tgboa/plan/reference_plan.hpp"
 #include "tgboa/plan/reference_queue.hpp"
 
@@ -269,52 +270,40 @@ int run_simulate(const SimulateOptions& opt) {
   std::unique_ptr<CsvWriter> csv;
   if (!csv_path.empty()) csv = std::make_unique<CsvWriter>(csv_path);
 
-  const Eigen::Vector3d p0(sim.initial_position_m[0], sim.initial_position_m[1], sim.initial_position_m[2]);
-  dynamics::QuadrotorModel model(simulated);
-  model.reset(dynamics::State::at_rest(p0));
-  model.set_external_force(Eigen::Vector3d(sim.wind_force_n[0], sim.wind_force_n[1], sim.wind_force_n[2]));
-  control::BacksteppingController controller(profile.vehicle, profile.control, sim.step_s);
-  plan::ReferenceQueue queue(profile.reference);
-  queue.hold_at(p0);
+  // The same reference -> controller -> model loop the pipeline's control
+  // thread flies (flight::ClosedLoop), stepped here as fast as it goes.
+  flight::ClosedLoop loop(profile.vehicle, sim, profile.control, profile.reference);
   control::TrackingMetrics metrics(sim.settle_tolerance_m);
 
   nlohmann::json plans_json = nlohmann::json::array();
   const long long steps = static_cast<long long>(std::ceil(duration_s / sim.step_s - 1e-9));
   std::size_t next_plan = 0;
   double next_plan_s = 0.0;
-  bool saturated = false;
   double sim_wall_s = 0.0;
   double diverged_at_s = std::numeric_limits<double>::quiet_NaN();
   using Clock = std::chrono::steady_clock;
   const auto wall_start = Clock::now();
   for (long long i = 0; i < steps; ++i) {
     const auto t0 = Clock::now();
-    const double t = static_cast<double>(i) * sim.step_s;
+    const double t = loop.time_s();
     if (next_plan < plans.size() && t >= next_plan_s - 1e-9) {
       // A new plan starts from where the vehicle is (Figure 12's chain).
-      plan::ReferenceQueue::Start start;
-      start.position_m = model.state().position_m();
-      start.velocity_m_s = model.state().velocity_m_s();
-      start.yaw_rad = model.state().yaw_rad();
-      queue.start_plan(plans[next_plan], t, start);
+      loop.start_plan(plans[next_plan]);
       plans_json.push_back(plan_json(plans[next_plan], t));
-      plans_json.back()["origin_m"] = vec_json(start.position_m);
+      plans_json.back()["origin_m"] = vec_json(loop.state().position_m());
       next_plan_s = t + plans[next_plan].duration_s();
       ++next_plan;
     }
-    const control::TrackingReference ref = queue.sample(t);
-    const auto out = controller.compute(model.state(), ref, model.relative_rotor_speed_rad_s(), saturated);
-    const dynamics::State before = model.state();
-    const auto status = model.step(out.u, sim.step_s, sim.substeps);
+    const dynamics::State before = loop.state();
+    const flight::ClosedLoop::StepResult r = loop.step();
     sim_wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
-    if (csv) csv->row(t, before, ref, out, model.rotor_speeds_rad_s(), status.saturated);
-    if (!status.finite) {
+    if (csv) csv->row(t, before, r.reference, r.control, loop.model().rotor_speeds_rad_s(), r.status.saturated);
+    if (!r.status.finite) {
       diverged_at_s = t;
       break;
     }
-    saturated = status.saturated;
-    metrics.update(t + sim.step_s, sim.step_s, model.state().position_m(), model.state().euler_rad(), ref,
-                   status.saturated);
+    metrics.update(t + sim.step_s, sim.step_s, loop.state().position_m(), loop.state().euler_rad(), r.reference,
+                   r.status.saturated);
   }
   const double end_s = std::isnan(diverged_at_s) ? static_cast<double>(steps) * sim.step_s : diverged_at_s;
   metrics.finish(end_s);
@@ -373,7 +362,7 @@ int run_simulate(const SimulateOptions& opt) {
   j["peak_tilt_rad"] = metrics.peak_tilt_rad();
   j["peak_tilt_deg"] = metrics.peak_tilt_rad() * kRadToDeg;
   j["saturation_s"] = metrics.saturation_s();
-  j["final_position_m"] = vec_json(model.state().position_m());
+  j["final_position_m"] = vec_json(loop.state().position_m());
   j["wall_s"] = wall_s;
   j["sim_wall_s"] = sim_wall_s;
   j["sim_s_per_wall_s"] = sim_wall_s > 0.0 ? nlohmann::json(end_s / sim_wall_s) : nlohmann::json(nullptr);
