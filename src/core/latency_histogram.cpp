@@ -36,7 +36,7 @@ void LatencyHistogram::record_ns(std::int64_t duration_ns) noexcept {
   if (duration_ns < 0) duration_ns = 0;
   ++buckets_[static_cast<std::size_t>(bucket_of(duration_ns / 1000))];
   ++count_;
-  sum_ns_ += duration_ns;
+  sum_ns_ += static_cast<double>(duration_ns);
   max_ns_ = std::max(max_ns_, duration_ns);
   min_ns_ = std::min(min_ns_, duration_ns);
 }

@@ -37,6 +37,8 @@ TEST(LatencyHistogram, ExactBelow128UsAndClampedToExtremes) {
   EXPECT_DOUBLE_EQ(h.max_us(), 5e9);
   EXPECT_DOUBLE_EQ(h.percentile_us(1.0), 5e9);
   h.record_ns(-5);  // clock step: counted as 0
+  for (int i = 0; i < 1000; ++i) h.record_ns(INT64_MAX / 4);  // a sender clock years off must not overflow the mean
+  EXPECT_GT(h.mean_us(), 0.0);
   EXPECT_DOUBLE_EQ(h.min_us(), 0.0);
 }
 

@@ -15,6 +15,7 @@
 
 #include "ingest/ingest_test_support.hpp"
 #include "support/run_process.hpp"
+#include "tgboa/core/clock.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/ingest/video_source.hpp"
@@ -75,7 +76,9 @@ TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
   out.codec = GetParam();
   ingest::RtpSender sender = ingest::RtpSender::open(out);
   scene::ObstacleScene scene = scene::ObstacleScene::layouts(640, 480, kLayouts, kFramesPerLayout, 7);
-  const std::int64_t base_unix_ns = 1'700'000'000'000'000'000;  // fixed: frame i is stamped base + i ms
+  // Frame i is stamped base + i ms, base = now, so the capture-to-plan
+  // figures stay meaningful too.
+  const std::int64_t base_unix_ns = core::realtime_ns() / 1'000'000 * 1'000'000;
   std::thread send([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // receiver running
     cv::Mat f;

@@ -1,5 +1,6 @@
-// ThreadSanitizer set-up of every test binary (tgboa_add_test links it); in
-// other builds this file is empty.
+// Sanitizer set-up of every test binary (tgboa_add_test links it): the LSan
+// suppressions under ASan, the TSan suppressions and GLib set-up under TSan;
+// in other builds this file is empty.
 //
 // 1. Loads tests/ingest/tsan.supp without any environment set-up (ctest runs
 //    the binary directly): the TSan runtime reads __tsan_default_options().
@@ -49,4 +50,19 @@ namespace {
 }
 
 }  // namespace
+#endif
+
+#if defined(__SANITIZE_ADDRESS__)
+// LeakSanitizer reads this at exit; the list itself is tests/support/lsan.supp.
+#include <fstream>
+#include <iterator>
+#include <string>
+
+extern "C" const char* __lsan_default_suppressions() {
+  static const std::string text = [] {
+    std::ifstream in(TGBOA_SOURCE_DIR "/tests/support/lsan.supp");
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }();
+  return text.c_str();
+}
 #endif

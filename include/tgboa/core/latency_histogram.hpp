@@ -25,7 +25,7 @@ class LatencyHistogram {
   [[nodiscard]] double max_us() const noexcept { return static_cast<double>(max_ns_) / 1e3; }
   [[nodiscard]] double min_us() const noexcept { return count_ ? static_cast<double>(min_ns_) / 1e3 : 0.0; }
   [[nodiscard]] double mean_us() const noexcept {
-    return count_ ? static_cast<double>(sum_ns_) / 1e3 / static_cast<double>(count_) : 0.0;
+    return count_ ? sum_ns_ / 1e3 / static_cast<double>(count_) : 0.0;
   }
   // Value at quantile q in [0, 1] (bucket midpoint, clamped to [min, max]), in us.
   [[nodiscard]] double percentile_us(double q) const noexcept;
@@ -39,7 +39,7 @@ class LatencyHistogram {
 
   std::array<std::uint64_t, kBuckets> buckets_{};
   std::uint64_t count_ = 0;
-  std::int64_t sum_ns_ = 0;
+  double sum_ns_ = 0.0;  // double: a wild input (a clock years off) must not overflow it
   std::int64_t max_ns_ = 0;
   std::int64_t min_ns_ = INT64_MAX;
 };
