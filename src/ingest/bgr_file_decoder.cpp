@@ -87,7 +87,7 @@ BgrFileDecoder BgrFileDecoder::open(const std::string& path, int appsink_max_buf
   Impl& s = *impl;
   s.path = path;
   s.pipeline = gst_pipeline_new("bgr-decoder");
-  s.bus = gst_element_get_bus(s.pipeline);
+  s.bus = detail::pipeline_bus(s.pipeline);
 
   GstElement* src = s.add("filesrc", "filesrc");
   g_object_set(src, "location", path.c_str(), nullptr);
@@ -134,7 +134,7 @@ bool BgrFileDecoder::next(Frame& out, Status& status) {
   auto* sink = GST_APP_SINK(s.appsink);
   constexpr GstClockTime kPullSlice = 50 * GST_MSECOND;
   for (;;) {
-    if (GstMessage* m = gst_bus_pop_filtered(s.bus, GST_MESSAGE_ERROR)) {
+    if (GstMessage* m = detail::pop_message(s.bus, 0, GST_MESSAGE_ERROR)) {
       status = Status::error("decoder " + s.path + ": " + detail::message_text(m));
       gst_message_unref(m);
       s.ended = true;

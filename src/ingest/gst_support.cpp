@@ -5,6 +5,10 @@
 
 #include "tgboa/core/config_error.hpp"
 
+#if defined(__SANITIZE_THREAD__)
+#include <sanitizer/tsan_interface.h>
+#endif
+
 namespace tgboa::ingest::detail {
 
 void ensure_gst_init() {
@@ -77,8 +81,47 @@ std::string message_text(GstMessage* message) {
   return one_line(text);
 }
 
+void tsan_release(const void* object) noexcept {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_release(const_cast<void*>(object));
+#else
+  (void)object;
+#endif
+}
+
+void tsan_acquire(const void* object) noexcept {
+#if defined(__SANITIZE_THREAD__)
+  __tsan_acquire(const_cast<void*>(object));
+#else
+  (void)object;
+#endif
+}
+
+namespace {
+#if defined(__SANITIZE_THREAD__)
+GstBusSyncReply release_message(GstBus* /*bus*/, GstMessage* message, gpointer /*user_data*/) {
+  tsan_release(message);
+  return GST_BUS_PASS;
+}
+#endif
+}  // namespace
+
+GstBus* pipeline_bus(GstElement* pipeline) {
+  GstBus* bus = gst_element_get_bus(pipeline);
+#if defined(__SANITIZE_THREAD__)
+  gst_bus_set_sync_handler(bus, &release_message, nullptr, nullptr);
+#endif
+  return bus;
+}
+
+GstMessage* pop_message(GstBus* bus, GstClockTime timeout, GstMessageType types) {
+  GstMessage* message = gst_bus_timed_pop_filtered(bus, timeout, types);
+  if (message != nullptr) tsan_acquire(message);
+  return message;
+}
+
 std::string pending_error(GstBus* bus) {
-  GstMessage* message = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  GstMessage* message = pop_message(bus, 0, GST_MESSAGE_ERROR);
   if (message == nullptr) return {};
   std::string text = message_text(message);
   gst_message_unref(message);

@@ -25,6 +25,22 @@ void ensure_gst_init();
 // "<element>: <message> (<debug detail>)" for ERROR and WARNING messages.
 [[nodiscard]] std::string message_text(GstMessage* message);
 
+// GStreamer hands buffers and bus messages between threads through GMutex
+// queues. GLib's mutexes are futexes ThreadSanitizer cannot see, so under
+// TSan each handoff is declared: release where the object is handed over
+// (in the producing thread), acquire where it is taken. No-ops otherwise.
+void tsan_release(const void* object) noexcept;
+void tsan_acquire(const void* object) noexcept;
+
+// The pipeline's bus (a new reference). Under TSan a sync handler declares
+// every message posted to it as released by the posting thread.
+[[nodiscard]] GstBus* pipeline_bus(GstElement* pipeline);
+
+// gst_bus_timed_pop_filtered (timeout 0: do not wait) followed by the TSan
+// acquire matching pipeline_bus's release. Every message our code reads must
+// come from here, never from gst_bus_pop directly. Any thread.
+[[nodiscard]] GstMessage* pop_message(GstBus* bus, GstClockTime timeout, GstMessageType types);
+
 // Pops messages until an error is found or the bus is empty; returns its text or "".
 [[nodiscard]] std::string pending_error(GstBus* bus);
 

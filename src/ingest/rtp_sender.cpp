@@ -57,7 +57,7 @@ RtpSender RtpSender::open(const RtpSenderParams& params) {
   Impl& s = *impl;
   s.params = params;
   s.pipeline = gst_pipeline_new("sender");
-  s.bus = gst_element_get_bus(s.pipeline);
+  s.bus = detail::pipeline_bus(s.pipeline);
 
   gst_video_info_set_format(&s.info, GST_VIDEO_FORMAT_I420, static_cast<guint>(params.width_px),
                             static_cast<guint>(params.height_px));
@@ -130,7 +130,7 @@ bool RtpSender::push(const core::GrayView& y, std::int64_t pts_ns, std::int64_t 
     s.failed = true;
     return false;
   }
-  if (GstMessage* m = gst_bus_pop_filtered(s.bus, GST_MESSAGE_ERROR)) {
+  if (GstMessage* m = detail::pop_message(s.bus, 0, GST_MESSAGE_ERROR)) {
     gst_bus_post(s.bus, m);  // keep it for finish() to report
     s.failed = true;
     return false;
@@ -144,7 +144,7 @@ Status RtpSender::finish() {
   s.finished = true;
   gst_app_src_end_of_stream(GST_APP_SRC(s.appsrc));
   constexpr GstClockTime kDrainTimeout = 5 * GST_SECOND;
-  GstMessage* m = gst_bus_timed_pop_filtered(s.bus, kDrainTimeout,
+  GstMessage* m = detail::pop_message(s.bus, kDrainTimeout,
                                              static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
   Status result = Status::end_of_stream();
   if (m == nullptr) {

@@ -62,7 +62,7 @@ VideoFileWriter VideoFileWriter::open(const std::string& path, const Settings& s
   s.settings = settings;
   s.path = path;
   s.pipeline = gst_pipeline_new("file-writer");
-  s.bus = gst_element_get_bus(s.pipeline);
+  s.bus = detail::pipeline_bus(s.pipeline);
 
   gst_video_info_set_format(&s.info, GST_VIDEO_FORMAT_I420, static_cast<guint>(settings.width_px),
                             static_cast<guint>(settings.height_px));
@@ -113,7 +113,7 @@ bool VideoFileWriter::push(const core::GrayView& y, std::int64_t pts_ns) {
     s.failed = true;
     return false;
   }
-  if (GstMessage* m = gst_bus_pop_filtered(s.bus, GST_MESSAGE_ERROR)) {
+  if (GstMessage* m = detail::pop_message(s.bus, 0, GST_MESSAGE_ERROR)) {
     gst_bus_post(s.bus, m);  // keep it for finish() to report
     s.failed = true;
     return false;
@@ -130,7 +130,7 @@ Status VideoFileWriter::finish() {
   // The queue in front of the encoder holds a few frames, so draining is quick;
   // the bound only matters if the encoder hung.
   constexpr GstClockTime kDrainTimeout = 30 * GST_SECOND;
-  GstMessage* m = gst_bus_timed_pop_filtered(s.bus, kDrainTimeout,
+  GstMessage* m = detail::pop_message(s.bus, kDrainTimeout,
                                              static_cast<GstMessageType>(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
   Status result = Status::end_of_stream();
   if (m == nullptr) {

@@ -13,9 +13,6 @@
 #include "gst_support.hpp"
 #include "tgboa/core/config_error.hpp"
 
-#if defined(__SANITIZE_THREAD__)
-#include <sanitizer/tsan_interface.h>
-#endif
 
 namespace tgboa::ingest {
 
@@ -36,25 +33,6 @@ std::int64_t monotonic_now_ns() noexcept {
 }
 
 std::string codec_name(Codec codec) { return codec == Codec::kH264 ? "h264" : "jpeg"; }
-
-// The appsink hands a buffer from the streaming thread to run() through a
-// GMutex-protected queue. GLib's mutexes are futexes TSan cannot see, so
-// under TSan the handoff is declared explicitly: release where the buffer
-// enters the appsink, acquire where run() pulls it.
-inline void tsan_release(const void* object) noexcept {
-#if defined(__SANITIZE_THREAD__)
-  __tsan_release(const_cast<void*>(object));
-#else
-  (void)object;
-#endif
-}
-inline void tsan_acquire(const void* object) noexcept {
-#if defined(__SANITIZE_THREAD__)
-  __tsan_acquire(const_cast<void*>(object));
-#else
-  (void)object;
-#endif
-}
 
 }  // namespace
 
@@ -135,7 +113,7 @@ struct VideoSource::Impl {
 
   void create_pipeline() {
     pipeline = gst_pipeline_new("ingest");
-    bus = gst_element_get_bus(pipeline);
+    bus = detail::pipeline_bus(pipeline);
   }
 
   // The pipeline owns the element from here on, so a later throw leaks nothing.
@@ -174,7 +152,7 @@ struct VideoSource::Impl {
   // Streaming thread: counts decoded frames arriving at the appsink, so drops
   // inside the appsink (not a property in 1.22) can be derived.
   static GstPadProbeReturn count_arrival(GstPad*, GstPadProbeInfo* info, gpointer user) noexcept {
-    tsan_release(GST_PAD_PROBE_INFO_BUFFER(info));
+    detail::tsan_release(GST_PAD_PROBE_INFO_BUFFER(info));
     static_cast<Impl*>(user)->frames_reached_sink.fetch_add(1, std::memory_order_relaxed);
     return GST_PAD_PROBE_OK;
   }
@@ -302,7 +280,7 @@ struct VideoSource::Impl {
 
   // Ingest thread: returns an error text, "" to go on, or sets eos.
   std::string handle_bus() {
-    while (GstMessage* message = gst_bus_pop(bus)) {
+    while (GstMessage* message = detail::pop_message(bus, 0, GST_MESSAGE_ANY)) {
       std::string error;
       switch (GST_MESSAGE_TYPE(message)) {
         case GST_MESSAGE_ERROR:
@@ -545,7 +523,7 @@ Status VideoSource::run(FrameCallback on_frame) {
         gst_caps_replace(&s.current_caps, caps);
       }
       GstBuffer* buffer = gst_sample_get_buffer(sample);
-      tsan_acquire(buffer);
+      detail::tsan_acquire(buffer);
       if (s.info_valid && buffer != nullptr &&
           gst_video_frame_map(&guard.frame, &s.info, buffer, GST_MAP_READ) != FALSE) {
         guard.mapped = true;
