@@ -58,3 +58,5 @@ add_dependencies(run_cli_test tgboa)
 tgboa_add_test(bench_cli_test SOURCES app/bench_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS bench)
 add_dependencies(bench_cli_test tgboa)
+tgboa_add_test(world_test SOURCES world/obstacle_test.cpp world/world_file_test.cpp world/world_generator_test.cpp
+               world/world_camera_test.cpp LIBS tgboa_world LABELS unit)
