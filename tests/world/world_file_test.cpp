@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <random>
 #include <string>
 
 #include "tgboa/core/config_error.hpp"
@@ -168,6 +169,42 @@ TEST(WorldFile, BuiltInWorldsLoadAndNameThemselves) {
   const World empty = load_world(dir / "empty.yaml");
   EXPECT_TRUE(empty.obstacles.empty());
   EXPECT_DOUBLE_EQ((empty.goal_m - empty.start_m).norm(), 30.0);
+}
+
+TEST(WorldFile, DeepNestingIsRejectedWithoutOverflowingTheStack) {
+  EXPECT_EQ(error_key("start: " + std::string(100000, '[')), "");
+  EXPECT_EQ(error_key("start: " + std::string(100000, '{')), "");
+  std::string block = "start:\n";
+  for (int i = 1; i < 3000; ++i) block += std::string(static_cast<std::size_t>(i), ' ') + "-\n";
+  EXPECT_EQ(error_key(block), "");
+}
+
+TEST(WorldFile, EveryMutationEitherParsesOrThrowsConfigError) {
+  // A poor man's fuzzer until the libFuzzer target exists: seeded edits of a
+  // valid file must give a World or a ConfigError, never another exception,
+  // a crash or (under ASan/UBSan) undefined behaviour.
+  static constexpr char kAlphabet[] = "[]{}:,-#&*!|>'\"%@` \n\t0123456789.eE+-nainf~?xyz";
+  std::mt19937 rng(2024);
+  int parsed = 0;
+  for (int i = 0; i < 3000; ++i) {
+    std::string text = kValid;
+    const int edits = 1 + static_cast<int>(rng() % 4);
+    for (int e = 0; e < edits && !text.empty(); ++e) {
+      const std::size_t at = rng() % text.size();
+      switch (rng() % 4) {
+        case 0: text[at] = kAlphabet[rng() % (sizeof(kAlphabet) - 1)]; break;
+        case 1: text.insert(at, 1, kAlphabet[rng() % (sizeof(kAlphabet) - 1)]); break;
+        case 2: text.erase(at, 1 + rng() % 8); break;
+        default: text[at] = static_cast<char>(rng() & 0xff); break;
+      }
+    }
+    try {
+      (void)parse_world_yaml(text, "mutant");
+      ++parsed;
+    } catch (const core::ConfigError&) {
+    }
+  }
+  EXPECT_GT(parsed, 0);  // the mutations do not all break the file
 }
 
 }  // namespace
