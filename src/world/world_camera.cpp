@@ -132,7 +132,8 @@ void WorldCamera::draw_mask(const World& world, const Eigen::Vector3d& p_world, 
             const int a1 = (axis + 1) % 3;
             const int a2 = (axis + 2) % 3;
             poly_cam_.clear();
-            for (const auto& [s1, s2] : std::array<std::pair<double, double>, 4>{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}}) {
+            constexpr std::array<std::pair<double, double>, 4> kCorners{{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}};
+            for (const auto& [s1, s2] : kCorners) {
               Eigen::Vector3d q = o.center_m;
               q[axis] += sign * h[axis];
               q[a1] += s1 * h[a1];
@@ -155,7 +156,8 @@ void WorldCamera::draw_mask(const World& world, const Eigen::Vector3d& p_world, 
         bool any_side = false;
         for (int k = 0; k < kPoleSides && !inside; ++k) {
           const double t = 2.0 * std::numbers::pi * (k + 1) / kPoleSides;  // the face normal, between corners k, k+1
-          const double along = (p_world.x() - o.center_m.x()) * std::cos(t) + (p_world.y() - o.center_m.y()) * std::sin(t);
+          const double along =
+              (p_world.x() - o.center_m.x()) * std::cos(t) + (p_world.y() - o.center_m.y()) * std::sin(t);
           if (!(along > o.radius_m)) continue;
           any_side = true;
           poly_cam_.clear();
@@ -247,8 +249,9 @@ void WorldCamera::fill_face(cv::Rect* bounds) {
                      cv::LINE_8, kShiftBits);
   const int x0 = static_cast<int>(std::floor(u_min));
   const int y0 = static_cast<int>(std::floor(v_min));
-  const cv::Rect face = cv::Rect(x0, y0, static_cast<int>(std::ceil(u_max)) - x0, static_cast<int>(std::ceil(v_max)) - y0) &
-                        cv::Rect(0, 0, width_px_, height_px_);
+  const int x1 = static_cast<int>(std::ceil(u_max));
+  const int y1 = static_cast<int>(std::ceil(v_max));
+  const cv::Rect face = cv::Rect(x0, y0, x1 - x0, y1 - y0) & cv::Rect(0, 0, width_px_, height_px_);
   if (face.empty()) return;
   *bounds = bounds->empty() ? face : (*bounds | face);
 }

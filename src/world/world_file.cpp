@@ -122,9 +122,10 @@ class Parser {
     if (!body.IsMap()) fail(key, "expected a mapping of its settings, for example {center: [x, y, z], ...}");
     if (kind == "box") {
       const auto f = fields<2>(body, key, {"center", "size"});
-      const Eigen::Vector3d center = vec3(required(f, 0, core::join_key(key, "center")), core::join_key(key, "center"));
-      const Eigen::Vector3d size = positive_vec3(required(f, 1, core::join_key(key, "size")), core::join_key(key, "size"));
-      return Obstacle::box(center, size);
+      const std::string center_key = core::join_key(key, "center");
+      const std::string size_key = core::join_key(key, "size");
+      return Obstacle::box(vec3(required(f, 0, center_key), center_key),
+                           positive_vec3(required(f, 1, size_key), size_key));
     }
     if (kind == "pole") {
       const auto f = fields<3>(body, key, {"base", "radius", "height"});
@@ -218,7 +219,9 @@ World load_world(const std::filesystem::path& path) {
   if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("", where + ": not a readable world file");
   const auto size = std::filesystem::file_size(path, ec);
   if (ec) throw ConfigError("", where + ": cannot read (" + ec.message() + ")");
-  if (size > kMaxWorldFileBytes) throw ConfigError("", where + fmt::format(": larger than {} bytes", kMaxWorldFileBytes));
+  if (size > kMaxWorldFileBytes) {
+    throw ConfigError("", where + fmt::format(": larger than {} bytes", kMaxWorldFileBytes));
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError("", where + ": cannot open for reading");
   std::ostringstream text;

@@ -40,7 +40,8 @@ std::string error_message(const std::string& text) {
 }
 
 std::string with_obstacle(const std::string& entry) {
-  return "start: [0, 0, 1]\ngoal: [10, 0, 1]\nobstacles:\n  - sphere: {center: [5, 0, 1], radius: 1}\n  - " + entry + "\n";
+  return "start: [0, 0, 1]\ngoal: [10, 0, 1]\nobstacles:\n  - sphere: {center: [5, 0, 1], radius: 1}\n  - " + entry +
+         "\n";
 }
 
 TEST(WorldFile, ParsesEveryShape) {
@@ -95,8 +96,8 @@ TEST(WorldFile, RejectsUnknownKeysNamingThem) {
             std::string::npos);
   EXPECT_EQ(error_key(std::string(kValid) + "wind: 3\n"), "wind");
   EXPECT_EQ(error_key(with_obstacle("cylinder: {center: [5, 0, 1], radius: 1}")), "obstacles[1].cylinder");
-  EXPECT_EQ(error_key(with_obstacle("{box: {center: [5, 0, 1], size: [1, 1, 1]}, sphere: {center: [1, 1, 1], radius: 1}}")),
-            "obstacles[1]");
+  const std::string two_shapes = "{box: {center: [5, 0, 1], size: [1, 1, 1]}, sphere: {center: [1, 0, 1], radius: 1}}";
+  EXPECT_EQ(error_key(with_obstacle(two_shapes)), "obstacles[1]");
   EXPECT_EQ(error_key("start: [0, 0, 1]\nstart: [0, 0, 2]\ngoal: [1, 0, 1]\n"), "start");
 }
 

@@ -74,6 +74,7 @@ struct WorldGenParams {
   [[nodiscard]] int obstacle_count() const noexcept;
 };
 
+// Validates params first (core::ConfigError). The world is named "generated-<seed>".
 [[nodiscard]] World generate_world(const WorldGenParams& params, std::uint32_t seed);
 
 }  // namespace tgboa::world
