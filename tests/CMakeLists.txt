@@ -16,7 +16,8 @@ function(tgboa_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
 endfunction()
 
-add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp)
+add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp
+            support/udp_fault_relay.cpp support/rtp_garbage.cpp)
 target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_options ${OpenCV_LIBS})
 target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})
 
@@ -52,6 +53,11 @@ tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_sour
                LABELS integration)
 tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS tgboa_app_lib LABELS integration)
 target_include_directories(integration_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
+# Issue 7: loss, jitter, garbage, resolution changes, unwritable telemetry (fault relay on loopback).
+tgboa_add_test(fault_test SOURCES integration/fault_test.cpp LIBS tgboa_app_lib nlohmann_json::nlohmann_json
+               LABELS integration)
+target_include_directories(fault_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
+add_dependencies(fault_test tgboa)
 tgboa_add_test(run_cli_test SOURCES app/run_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS integration)
 add_dependencies(run_cli_test tgboa)

@@ -14,6 +14,7 @@
 #include <thread>
 
 #include "ingest/ingest_test_support.hpp"
+#include "integration/live_pipeline_support.hpp"
 #include "support/run_process.hpp"
 #include "tgboa/core/clock.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
@@ -26,35 +27,11 @@
 namespace tgboa {
 namespace {
 
-const std::vector<std::vector<int>> kLayouts = {{1, 9, 10, 11, 12, 13}, {2, 9, 10, 11, 12, 13}, {1, 8}};
-constexpr int kFramesPerLayout = 30;
-
-std::vector<int> free_of(const std::vector<int>& blocked) {
-  std::vector<int> free;
-  for (int id = 1; id <= 13; ++id) {
-    if (std::find(blocked.begin(), blocked.end(), id) == blocked.end()) free.push_back(id);
-  }
-  return free;
-}
-
-std::vector<nlohmann::json> read_jsonl(const std::string& path) {
-  std::vector<nlohmann::json> out;
-  std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
-  return out;
-}
-
-pipeline::PipelineConfig config_for(const std::string& dir, bool lock_step) {
-  pipeline::PipelineConfig c;
-  c.pipeline.realtime_priority = 0;
-  c.pipeline.lock_memory = false;
-  c.pipeline.max_width_px = 640;
-  c.pipeline.max_height_px = 480;
-  c.telemetry.jsonl_path = dir + "/frames.jsonl";
-  c.telemetry.progress = false;
-  c.lock_step = lock_step;
-  return c;
-}
+using testing::config_for;
+using testing::free_of;
+using testing::kFramesPerLayout;
+using testing::kLayouts;
+using testing::read_jsonl;
 
 class LivePipeline : public ::testing::TestWithParam<ingest::Codec> {
  protected:
