@@ -28,6 +28,8 @@ plan:
 reference:
   mode: steps          # section 3.1: each point P_c + (i/5) v held for plan.hold_s (smooth: minimum-jerk moves)
   move_s: 3.0          # smooth mode only: minimum-jerk move to each point, then hold for the rest of hold_s
+  cruise_speed_m_s: 2.0  # cruise mode only: constant speed along the vector
+  cruise_blend_s: 1.0    # cruise mode only: blend from the current velocity / to rest
   yaw_rad: 0.0         # psi_ref; the paper keeps yaw at 0
 
 vehicle:               # Table 2 (F-450)
@@ -109,6 +111,12 @@ pipeline:
   lock_memory: true
   stale_timeout_ms: 100.0
   replan_confirm_frames: 2
+  replan: blocked            # Figure 12: new trajectory only when the flown region is blocked
+  escape_after_s: 0.0        # 0: hold for ever when nothing is free (paper); tgboa demo climbs after 2 s
+  escape_climb_m: 1.5
+  failsafe_timeout_ms: 1000.0  # live: link silent this long -> failsafe
+  failsafe: hold               # hold (resume when plans return) or land
+  land_speed_m_s: 0.5
   mailbox_capacity: 16
   telemetry_queue_capacity: 16384
   control_record_every: 10    # controller CSV at 100 Hz

@@ -146,6 +146,7 @@ std::vector<PipelineFrame> read_frames_jsonl(const std::string& path) {
   std::string line;
   for (std::size_t n = 1; std::getline(in, line); ++n) {
     const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
+    if (!j.is_discarded() && j.contains("event")) continue;  // a flight event line, not a frame
     if (j.is_discarded() || !j.contains("latency_us")) {
       throw std::runtime_error(path + ":" + std::to_string(n) + ": not a frame record");
     }

@@ -211,12 +211,15 @@ int run_simulate(const SimulateOptions& opt) {
 
   const int sources = (!opt.vector.empty() ? 1 : 0) + (!opt.plan_file.empty() ? 1 : 0) + (!opt.chain.empty() ? 1 : 0);
   if (sources != 1) throw UsageError("simulate: give exactly one of --vector, --plan or --chain");
-  if (opt.mode == "steps") {
-    profile.reference.mode = plan::ReferenceMode::kSteps;
-  } else if (opt.mode == "smooth") {
-    profile.reference.mode = plan::ReferenceMode::kSmooth;
-  } else if (!opt.mode.empty()) {
-    throw UsageError("--mode: '" + opt.mode + "' is not one of: steps, smooth");
+  if (!opt.mode.empty()) {
+    bool known = false;
+    for (const auto& c : plan::kReferenceModeChoices) {
+      if (opt.mode == c.name) {
+        profile.reference.mode = c.value;
+        known = true;
+      }
+    }
+    if (!known) throw UsageError("--mode: '" + opt.mode + "' is not one of: steps, smooth, cruise");
   }
 
   std::vector<plan::ReferencePlan> plans;
@@ -349,7 +352,9 @@ int run_simulate(const SimulateOptions& opt) {
 
   nlohmann::json j;
   j["command"] = "simulate";
-  j["mode"] = profile.reference.mode == plan::ReferenceMode::kSteps ? "steps" : "smooth";
+  for (const auto& c : plan::kReferenceModeChoices) {
+    if (c.value == profile.reference.mode) j["mode"] = std::string(c.name);
+  }
   j["plans"] = plans_json;
   j["simulated_s"] = end_s;
   j["steps"] = steps;
@@ -389,7 +394,7 @@ void add_simulate_command(CLI::App& app, CommandRegistry& registry) {
                   "A `tgboa analyze --json` output file; the first line's plan is flown (hold when none was selected)");
   sub->add_option("--chain", opt->chain,
                   "Several vectors flown one after the other, each from where the previous ended (Figure 12)");
-  sub->add_option("--mode", opt->mode, "steps (the paper's held points) or smooth (minimum-jerk); default: profile");
+  sub->add_option("--mode", opt->mode, "steps (the paper's held points), smooth (minimum-jerk) or cruise (constant speed); default: profile");
   sub->add_option("--duration", opt->duration_s, "Simulated seconds (default: the plans' total, 25 s per vector)");
   sub->add_option("--config", opt->config, "YAML run profile (default: built-in, = pipelines/paper.yaml)");
   sub->add_option("--csv", opt->csv, "Write one row per control step to this CSV file");

@@ -1,5 +1,8 @@
 #include "tgboa/flight/closed_loop.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace tgboa::flight {
 
 dynamics::VehicleParams simulated_vehicle(const dynamics::VehicleParams& vehicle,
@@ -45,6 +48,21 @@ void ClosedLoop::start_plan(const plan::ReferencePlan& plan) noexcept {
 }
 
 void ClosedLoop::hold_here() noexcept { queue_.hold_at(model_.state().position_m()); }
+
+void ClosedLoop::land(double speed_m_s) noexcept {
+  const Eigen::Vector3d p = model_.state().position_m();
+  const Eigen::Vector3d ground(p.x(), p.y(), 0.0);
+  queue_.hold_at(p);
+  const double height_m = std::abs(p.z());
+  if (height_m < 1e-3 || !(speed_m_s > 0.0)) return;
+  const double duration_s = std::max(1.0, height_m / speed_m_s);
+  plan::ReferenceSegment descent =
+      plan::ReferenceSegment::min_jerk(p, model_.state().velocity_m_s(), last_acceleration_m_s2_, ground,
+                                       Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), time_s(), duration_s);
+  descent.target_m = ground;
+  descent.yaw_rad = reference_params_.yaw_rad;
+  queue_.push(descent);
+}
 
 ClosedLoop::StepResult ClosedLoop::step() noexcept {
   StepResult r;

@@ -18,8 +18,22 @@ void ControlLoop::event(EventRecord::Kind kind, std::uint64_t seq) noexcept {
 }
 
 void ControlLoop::apply(const PlanMessage& m) noexcept {
-  const bool resumed = mode_ == FlightMode::kStale;
+  if (landing_) return;  // the land failsafe is final
+  const bool resumed = mode_ == FlightMode::kStale || mode_ == FlightMode::kFailsafe;
   if (resumed) event(EventRecord::Kind::kResumed, m.seq);
+  if (m.escape) {
+    loop_.start_plan(m.plan);
+    mode_ = FlightMode::kEscaping;
+    region_ = 0;
+    ++escapes_;
+    event(EventRecord::Kind::kEscape, m.seq);
+    return;
+  }
+  // While escaping, "nothing free" does not interrupt the climb; a free region ends it.
+  if (mode_ == FlightMode::kEscaping && !resumed &&
+      (m.flown_region == 0 || m.plan.kind == plan::ReferencePlan::Kind::kHold)) {
+    return;
+  }
   if (m.flown_region == 0 || m.plan.kind == plan::ReferencePlan::Kind::kHold) {
     if (mode_ != FlightMode::kHolding) {
       loop_.hold_here();
@@ -47,6 +61,19 @@ void ControlLoop::mark_stale() noexcept {
   loop_.hold_here();
   mode_ = FlightMode::kStale;
   event(EventRecord::Kind::kStale, 0);
+}
+
+void ControlLoop::mark_failsafe(bool land, double land_speed_m_s) noexcept {
+  if (mode_ == FlightMode::kFailsafe) return;
+  if (land) {
+    loop_.land(land_speed_m_s);
+    landing_ = true;
+  } else {
+    loop_.hold_here();
+  }
+  mode_ = FlightMode::kFailsafe;
+  region_ = 0;
+  event(EventRecord::Kind::kFailsafe, 0);
 }
 
 void ControlLoop::step() noexcept {

@@ -167,14 +167,32 @@ void stage_loop(Shared& s, Ring& in, Ring* out, Work&& work) {
   }
 }
 
+// The goal relative to the vehicle, in the level body frame (yaw removed).
+Eigen::Vector3d goal_in_level_body(const Eigen::Vector3d& goal_world_m, const VehicleSnapshot& v) noexcept {
+  const Eigen::Vector3d d = goal_world_m - v.p_world_m;
+  const double c = std::cos(v.euler_rad.z());
+  const double sn = std::sin(v.euler_rad.z());
+  return {c * d.x() + sn * d.y(), -sn * d.x() + c * d.y(), d.z()};
+}
+
 void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   GridCache cache(s.config.vision, s.config.plan, s.config.camera);
-  ReplanPolicy policy(s.config.pipeline.replan_confirm_frames);
+  const PipelineParams& pipe = s.config.pipeline;
+  ReplanPolicy policy(pipe.replan_confirm_frames, pipe.replan == ReplanMode::kBetter);
   const plan::PlanParams& pp = s.config.plan;
+  const bool aim = s.config.has_goal && s.config.feedback != nullptr;
+  const auto escape_after_ns = static_cast<std::int64_t>(pipe.escape_after_s * 1e9);
+  bool blocked = false;
+  std::int64_t blocked_since_pts_ns = 0;
   stage_loop(s, s.to_plan, nullptr, [&](FrameSlot& slot, SlotIndex idx) {
     const int w = slot.gray.width_px();
     const int h = slot.gray.height_px();
     plan::TrajectoryPlanner& planner = cache.planner(w, h);
+    Eigen::Vector3d goal_body = Eigen::Vector3d::Zero();
+    if (aim) {
+      goal_body = goal_in_level_body(s.config.goal_world_m, s.config.feedback->latest());
+      planner.set_goal_direction(goal_body);
+    }
     const plan::Plan choice =
         planner.plan(slot.occupancy, Eigen::Vector3d::Zero(), s.config.forced_region, policy.current_index());
     const ReplanPolicy::Decision d = policy.update(slot.occupancy, choice.selected_index);
@@ -184,9 +202,24 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     msg.pts_ns = slot.pts_ns;
     msg.flown_region = d.flown_index + 1;
     msg.switched = d.switched;
-    msg.plan = d.flown_index >= 0 ? plan::ReferencePlan::from_vector(planner.target_m(d.flown_index), pp.waypoint_count,
-                                                                     pp.hold_s, d.flown_index + 1)
-                                  : plan::ReferencePlan::hold();
+    if (d.flown_index >= 0) {
+      Eigen::Vector3d vector_m = planner.target_m(d.flown_index);
+      // A goal nearer than the planning distance: stop at its depth rather than fly past it.
+      if (aim && goal_body.x() < vector_m.x()) vector_m *= std::max(goal_body.x(), 0.5) / vector_m.x();
+      msg.plan = plan::ReferencePlan::from_vector(vector_m, pp.waypoint_count, pp.hold_s, d.flown_index + 1);
+      blocked = false;
+    } else {
+      msg.plan = plan::ReferencePlan::hold();
+      if (!blocked) {
+        blocked = true;
+        blocked_since_pts_ns = slot.pts_ns;
+      } else if (escape_after_ns > 0 && slot.pts_ns - blocked_since_pts_ns >= escape_after_ns) {
+        // Nothing free for escape_after_s of stream time: climb and look again.
+        msg.escape = true;
+        msg.plan = plan::ReferencePlan::from_vector(Eigen::Vector3d(0.0, 0.0, pipe.escape_climb_m), 1, pp.hold_s, 0);
+        blocked_since_pts_ns = slot.pts_ns;
+      }
+    }
     s.mailbox.push(msg, s.keep_waiting());
     slot.t.planned_ns = core::monotonic_ns();
     s.frames_planned.fetch_add(1, std::memory_order_relaxed);
@@ -252,6 +285,18 @@ void add_ns(timespec& ts, std::int64_t ns) {
 
 std::int64_t to_ns(const timespec& ts) { return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec; }
 
+VehicleSnapshot snapshot_of(const ControlLoop& loop) noexcept {
+  const flight::ClosedLoop& c = loop.closed_loop();
+  VehicleSnapshot v;
+  v.t_s = c.time_s();
+  v.p_world_m = c.state().position_m();
+  v.v_world_m_s = c.state().velocity_m_s();
+  v.euler_rad = c.state().euler_rad();
+  v.mode = loop.mode();
+  v.region = loop.flown_region();
+  return v;
+}
+
 // Live: absolute-deadline loop at control_rate_hz. Simulated time is wall
 // time since start; a late wake-up is followed by immediate catch-up steps
 // (the next deadline is already due), so physics never drifts from real time.
@@ -259,6 +304,8 @@ void control_thread_live(Shared& s, ControlLoop& loop, ControlStats& stats) {
   try_realtime(s.config.pipeline, stats);
   const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.config.pipeline.control_rate_hz));
   const auto stale_ns = static_cast<std::int64_t>(s.config.pipeline.stale_timeout_ms * 1e6);
+  const auto failsafe_ns = static_cast<std::int64_t>(s.config.pipeline.failsafe_timeout_ms * 1e6);
+  const bool land = s.config.pipeline.failsafe == FailsafeAction::kLand;
   timespec deadline{};
   clock_gettime(CLOCK_MONOTONIC, &deadline);
   std::int64_t last_plan_ns = to_ns(deadline);
@@ -290,11 +337,16 @@ void control_thread_live(Shared& s, ControlLoop& loop, ControlStats& stats) {
       loop.apply(newest);
       last_plan_ns = now;
       had_plan = true;
-    } else if (had_plan && now - last_plan_ns > stale_ns && loop.mode() != FlightMode::kStale) {
+    } else if (had_plan && now - last_plan_ns > failsafe_ns && loop.mode() != FlightMode::kFailsafe) {
+      loop.mark_failsafe(land, s.config.pipeline.land_speed_m_s);
+      ++stats.failsafe_activations;
+    } else if (had_plan && now - last_plan_ns > stale_ns && loop.mode() != FlightMode::kStale &&
+               loop.mode() != FlightMode::kFailsafe) {
       loop.mark_stale();
       ++stats.stale_periods;
     }
     loop.step();
+    if (s.config.feedback != nullptr) s.config.feedback->publish(snapshot_of(loop));
     if (end || s.abort.load(std::memory_order_relaxed)) return;
   }
 }
@@ -321,6 +373,11 @@ void control_thread_lock_step(Shared& s, ControlLoop& loop, ControlStats& stats)
     const double t_frame_s = static_cast<double>(msg.pts_ns - pts0) / 1e9;
     while (loop.closed_loop().time_s() + 0.5 * step_s <= t_frame_s) loop.step();
     loop.apply(msg);
+    if (s.config.feedback != nullptr) {
+      VehicleSnapshot v = snapshot_of(loop);
+      v.applied_seq = msg.seq;
+      s.config.feedback->publish_applied(v);
+    }
   }
 }
 
@@ -381,6 +438,7 @@ RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
     } else {
       control_thread_live(s, control, cstats);
     }
+    if (config.feedback != nullptr) config.feedback->close();
   });
 
   // The ingest stage runs on this thread: the source calls the sink.
@@ -410,6 +468,8 @@ RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
   result.telemetry = telemetry.aggregates();
   cstats.steps = control.steps();
   cstats.replans = control.replans();
+  cstats.escapes = control.escapes();
+  cstats.landed_by_failsafe = control.landed_by_failsafe();
   cstats.saturated_steps = control.saturated_steps();
   cstats.peak_tilt_rad = control.peak_tilt_rad();
   cstats.simulated_s = closed_loop.time_s();

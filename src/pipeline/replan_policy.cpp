@@ -10,7 +10,8 @@ ReplanPolicy::Decision ReplanPolicy::update(const vision::Occupancy& occupancy, 
     return {current_, true};
   }
   const bool current_ok = current_ >= 0 ? occupancy.is_free(current_) : false;
-  const bool want_change = current_ >= 0 ? !current_ok : selected_index >= 0;
+  const bool prefers_other = follow_selector_ && selected_index >= 0 && selected_index != current_;
+  const bool want_change = current_ >= 0 ? (!current_ok || prefers_other) : selected_index >= 0;
   if (!want_change) {
     pending_frames_ = 0;
     return {current_, false};

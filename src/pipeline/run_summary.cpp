@@ -56,6 +56,9 @@ nlohmann::json summary_json(const RunResult& r) {
                   {"plans_superseded", c.plans_superseded},
                   {"replans", c.replans},
                   {"stale_periods", c.stale_periods},
+                  {"failsafe_activations", c.failsafe_activations},
+                  {"landed_by_failsafe", c.landed_by_failsafe},
+                  {"escapes", c.escapes},
                   {"saturated_steps", c.saturated_steps},
                   {"peak_tilt_rad", c.peak_tilt_rad},
                   {"final_position_m", {c.final_state.position_m().x(), c.final_state.position_m().y(),
@@ -121,6 +124,10 @@ std::string summary_text(const RunResult& r) {
                  c.replans, p.x(), p.y(), p.z(), c.final_mode,
                  c.final_region > 0 ? " R" + std::to_string(c.final_region) : "", c.peak_tilt_rad * 57.29577951308232,
                  c.diverged ? ", DIVERGED" : "");
+  if (c.stale_periods > 0 || c.failsafe_activations > 0 || c.escapes > 0) {
+    fmt::format_to(out, "safety: {} stale periods (held), {} failsafe activations{}, {} escape climbs\n",
+                   c.stale_periods, c.failsafe_activations, c.landed_by_failsafe ? " (landed)" : "", c.escapes);
+  }
   if (t.records_dropped > 0 || t.write_errors > 0) {
     fmt::format_to(out, "telemetry: {} records dropped, {} write errors {}\n", t.records_dropped, t.write_errors,
                    t.write_error_message);

@@ -16,6 +16,8 @@ const char* to_string(FlightMode mode) noexcept {
     case FlightMode::kFlying: return "flying";
     case FlightMode::kHolding: return "holding";
     case FlightMode::kStale: return "stale";
+    case FlightMode::kEscaping: return "escaping";
+    case FlightMode::kFailsafe: return "failsafe";
   }
   return "unknown";
 }
@@ -27,6 +29,8 @@ const char* to_string(EventRecord::Kind kind) noexcept {
     case EventRecord::Kind::kStale: return "stale";
     case EventRecord::Kind::kResumed: return "resumed";
     case EventRecord::Kind::kDiverged: return "diverged";
+    case EventRecord::Kind::kEscape: return "escape";
+    case EventRecord::Kind::kFailsafe: return "failsafe";
   }
   return "unknown";
 }
@@ -188,7 +192,20 @@ void TelemetryWriter::handle(const ControlRecord& r) {
 void TelemetryWriter::handle(const EventRecord& r) {
   if (r.kind == EventRecord::Kind::kReplan) ++agg_.replans;
   if (r.kind == EventRecord::Kind::kStale) ++agg_.stale_events;
+  if (r.kind == EventRecord::Kind::kFailsafe) ++agg_.failsafe_events;
+  if (r.kind == EventRecord::Kind::kEscape) ++agg_.escape_events;
   if (agg_.events.size() < TelemetryAggregates::kMaxEvents) agg_.events.push_back(r);
+  // The link-health and safety events also go into the JSONL, between the
+  // frames they separate (no frame records exist while the link is stale).
+  // Replans and holds are already visible per frame (`flown`, `switched`).
+  const bool link_event = r.kind == EventRecord::Kind::kStale || r.kind == EventRecord::Kind::kResumed ||
+                          r.kind == EventRecord::Kind::kFailsafe || r.kind == EventRecord::Kind::kEscape ||
+                          r.kind == EventRecord::Kind::kDiverged;
+  if (jsonl_ == nullptr || !link_event) return;
+  line_.clear();
+  fmt::format_to(std::back_inserter(line_), R"({{"event":"{}","t_s":{:.3f},"seq":{},"region":{},"p_m":[{:.4f},{:.4f},{:.4f}]}})"
+                 "\n", to_string(r.kind), r.t_s, r.seq, r.region, r.p_m[0], r.p_m[1], r.p_m[2]);
+  write(jsonl_, line_.data(), line_.size());
 }
 
 void TelemetryWriter::progress_line() {

@@ -27,6 +27,10 @@ void ReferenceQueue::start_plan(const ReferencePlan& plan, double t_now_s, const
   if (plan.kind == ReferencePlan::Kind::kHold || plan.waypoint_count < 1) return;
 
   const Eigen::Matrix3d r_world_level = Eigen::AngleAxisd(start.yaw_rad, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  if (params_.mode == ReferenceMode::kCruise) {
+    start_cruise(r_world_level * plan.vector_m, t_now_s, start);
+    return;
+  }
   const int n = std::min(plan.waypoint_count, kMaxWaypoints);
   const double hold_s = plan.hold_s;
   const double move_s = std::min(params_.move_s, hold_s);
@@ -59,6 +63,47 @@ void ReferenceQueue::start_plan(const ReferencePlan& plan, double t_now_s, const
     from_v.setZero();
     from_a.setZero();
   }
+}
+
+// Accelerate (or turn) from the start velocity onto the line at cruise
+// speed, fly it at constant speed, come to rest at its end. Each piece is a
+// quintic, so position, velocity and acceleration are continuous; the
+// constant-speed piece is the min-jerk with equal end velocities, a straight
+// line. A vector too short for both blends is one min-jerk move to rest.
+void ReferenceQueue::start_cruise(const Eigen::Vector3d& vector_world_m, double t_now_s, const Start& start) noexcept {
+  const double length_m = vector_world_m.norm();
+  if (!(length_m > 1e-6)) return;
+  const Eigen::Vector3d dir = vector_world_m / length_m;
+  const double speed = params_.cruise_speed_m_s;
+  const double blend_s = params_.cruise_blend_s;
+  const Eigen::Vector3d cruise_v = speed * dir;
+  const Eigen::Vector3d zero = Eigen::Vector3d::Zero();
+  const Eigen::Vector3d end_m = start.position_m + vector_world_m;
+  const double along_start_m_s = std::max(0.0, start.velocity_m_s.dot(dir));
+  const double accel_m = 0.5 * (along_start_m_s + speed) * blend_s;
+  const double decel_m = 0.5 * speed * blend_s;
+  const int index = next_waypoint_index_++;
+  auto add = [&](ReferenceSegment s) {
+    s.yaw_rad = params_.yaw_rad;
+    s.target_m = end_m;
+    s.waypoint_index = index;
+    push(s);
+  };
+  if (accel_m + decel_m >= length_m) {
+    const double move_s = std::max(blend_s, 2.0 * length_m / speed);
+    add(ReferenceSegment::min_jerk(start.position_m, start.velocity_m_s, start.acceleration_m_s2, end_m, zero, zero,
+                                   t_now_s, move_s));
+    return;
+  }
+  const Eigen::Vector3d cruise_from_m = start.position_m + accel_m * dir;
+  const Eigen::Vector3d cruise_to_m = end_m - decel_m * dir;
+  const double cruise_s = (length_m - accel_m - decel_m) / speed;
+  add(ReferenceSegment::min_jerk(start.position_m, start.velocity_m_s, start.acceleration_m_s2, cruise_from_m,
+                                 cruise_v, zero, t_now_s, blend_s));
+  add(ReferenceSegment::min_jerk(cruise_from_m, cruise_v, zero, cruise_to_m, cruise_v, zero, t_now_s + blend_s,
+                                 cruise_s));
+  add(ReferenceSegment::min_jerk(cruise_to_m, cruise_v, zero, end_m, zero, zero, t_now_s + blend_s + cruise_s,
+                                 blend_s));
 }
 
 control::TrackingReference ReferenceQueue::sample(double t_s) noexcept {

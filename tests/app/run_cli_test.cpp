@@ -45,8 +45,9 @@ TEST_F(RunCli, SigintStopsLiveCleanlyWithSummaryAndCompleteJsonl) {
   }
   std::ifstream lines(jsonl);
   int n = 0;
-  for (std::string line; std::getline(lines, line); ++n) {
-    EXPECT_TRUE(nlohmann::json::accept(line)) << line;
+  for (std::string line; std::getline(lines, line);) {
+    ASSERT_TRUE(nlohmann::json::accept(line)) << line;
+    if (!nlohmann::json::parse(line).contains("event")) ++n;  // stale/failsafe event lines are not frames
   }
   EXPECT_EQ(n, s["frames"]["processed"].get<int>());  // every processed frame, no truncated last line
 }

@@ -44,6 +44,59 @@ TEST(ControlLoop, StartsATrajectoryOnlyWhenTheFlownRegionChanges) {
   EXPECT_EQ(f.control.flown_region(), 1);
 }
 
+PlanMessage escape(double climb_m) {
+  PlanMessage m = hold();
+  m.escape = true;
+  m.plan = plan::ReferencePlan::from_vector({0, 0, climb_m}, 1, 1.0, 0);
+  return m;
+}
+
+TEST(ControlLoop, AnEscapeClimbIsNotInterruptedByHoldsButEndsWhenARegionIsFree) {
+  Fixture f;
+  f.control.apply(go(1, {2, 0, 0}));
+  f.control.apply(hold());
+  const double z0 = f.loop.state().position_m().z();
+  f.control.apply(escape(1.5));
+  EXPECT_EQ(f.control.mode(), FlightMode::kEscaping);
+  EXPECT_EQ(f.control.escapes(), 1u);
+  for (int i = 0; i < 20; ++i) {
+    f.control.apply(hold());  // still nothing free: keep climbing
+    f.run_s(0.25);
+  }
+  EXPECT_EQ(f.control.mode(), FlightMode::kEscaping);
+  EXPECT_NEAR(f.loop.state().position_m().z(), z0 + 1.5, 0.05);
+  f.control.apply(go(4, {2, 0, 0.5}));
+  EXPECT_EQ(f.control.mode(), FlightMode::kFlying);
+}
+
+TEST(ControlLoop, HoldFailsafeResumesWhenPlansReturn) {
+  Fixture f;
+  f.control.apply(go(1, {2, 0, 0}));
+  f.control.mark_stale();
+  f.control.mark_failsafe(/*land=*/false, 0.5);
+  EXPECT_EQ(f.control.mode(), FlightMode::kFailsafe);
+  f.control.apply(go(1, {2, 0, 0}));
+  EXPECT_EQ(f.control.mode(), FlightMode::kFlying);
+}
+
+TEST(ControlLoop, LandFailsafeDescendsToTheGroundAndIgnoresLaterPlans) {
+  Fixture f;
+  f.control.apply(go(4, {1, 0, 2}));
+  f.run_s(6.0);
+  ASSERT_GT(f.loop.state().position_m().z(), 1.5);
+  const Eigen::Vector3d here = f.loop.state().position_m();
+  f.control.mark_failsafe(/*land=*/true, 1.0);
+  EXPECT_TRUE(f.control.landed_by_failsafe());
+  f.run_s(2.0);
+  f.control.apply(go(1, {2, 0, 0}));  // the link is back, but a landed vehicle stays landed
+  EXPECT_EQ(f.control.mode(), FlightMode::kFailsafe);
+  f.run_s(4.0);
+  const Eigen::Vector3d p = f.loop.state().position_m();
+  EXPECT_NEAR(p.z(), 0.0, 0.05);
+  EXPECT_NEAR(p.x(), here.x(), 0.1);
+  EXPECT_NEAR(p.y(), here.y(), 0.1);
+}
+
 TEST(ControlLoop, FliesTheReferenceAndHoldsOrGoesStaleOnRequest) {
   Fixture f;
   f.control.apply(go(1, {2, 0, 0}));

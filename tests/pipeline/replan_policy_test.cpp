@@ -22,6 +22,17 @@ TEST(ReplanPolicy, KeepsTheFlownRegionWhileItStaysFree) {
   EXPECT_FALSE(d.switched);
 }
 
+TEST(ReplanPolicy, FollowingTheSelectorSwitchesToAPreferredFreeRegionAfterConfirmFrames) {
+  ReplanPolicy p(2, /*follow_selector=*/true);
+  p.update(free_except({}), 6);
+  EXPECT_EQ(p.update(free_except({}), 0).flown_index, 6);  // preferred once: not yet
+  const auto d = p.update(free_except({}), 0);              // twice: back towards the goal
+  EXPECT_EQ(d.flown_index, 0);
+  EXPECT_TRUE(d.switched);
+  EXPECT_EQ(p.update(free_except({}), 6).flown_index, 0);  // a one-frame preference does not flip it
+  EXPECT_EQ(p.update(free_except({}), 0).flown_index, 0);
+}
+
 TEST(ReplanPolicy, SwitchesAfterTheTargetIsBlockedForConfirmFrames) {
   ReplanPolicy p(3);
   p.update(free_except({}), 6);

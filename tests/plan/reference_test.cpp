@@ -94,6 +94,42 @@ TEST(ReferenceQueue, NewPlanStartsFromTheCurrentPositionWhileFlying) {
   EXPECT_LT((last.position_m - (start.position_m + Eigen::Vector3d(10.0, 0.0, 0.0))).norm(), kTol);
 }
 
+TEST(ReferenceQueue, CruiseFliesTheVectorAtCruiseSpeedFromTheCurrentVelocity) {
+  ReferenceParams params;
+  params.mode = ReferenceMode::kCruise;
+  params.cruise_speed_m_s = 2.0;
+  params.cruise_blend_s = 1.0;
+  ReferenceQueue q(params);
+  ReferenceQueue::Start start;
+  start.position_m = Eigen::Vector3d(1.0, 2.0, 1.5);
+  start.velocity_m_s = Eigen::Vector3d(0.0, 1.0, 0.0);  // moving sideways when the plan starts
+  const Eigen::Vector3d v(10.0, 0.0, 0.0);
+  q.start_plan(ReferencePlan::from_vector(v, 5, 5.0), 3.0, start);
+  const auto r0 = q.sample(3.0);
+  EXPECT_LT((r0.position_m - start.position_m).norm(), kTol);
+  EXPECT_LT((r0.velocity_m_s - start.velocity_m_s).norm(), kTol);  // blended, no jump
+  // After the blend: on the line at cruise speed.
+  const auto mid = q.sample(3.0 + 2.5);
+  EXPECT_NEAR(mid.velocity_m_s.x(), 2.0, 1e-9);
+  EXPECT_NEAR(mid.velocity_m_s.y(), 0.0, 1e-9);
+  EXPECT_NEAR(mid.acceleration_m_s2.norm(), 0.0, 1e-9);
+  // Accelerating from 0 along the line covers 1 m in the blend, decelerating 1 m: 8 m at 2 m/s = 4 s.
+  EXPECT_NEAR(q.end_s(), 3.0 + 1.0 + 4.0 + 1.0, 1e-9);
+  const auto end = q.sample(q.end_s() + 1.0);
+  EXPECT_LT((end.position_m - (start.position_m + v)).norm(), kTol);
+  EXPECT_LT(end.velocity_m_s.norm(), kTol);
+}
+
+TEST(ReferenceQueue, CruiseOnAVectorTooShortForBothBlendsIsOneMoveToRest) {
+  ReferenceParams params;
+  params.mode = ReferenceMode::kCruise;
+  ReferenceQueue q(params);
+  q.start_plan(ReferencePlan::from_vector(Eigen::Vector3d(0.0, 0.0, 1.0), 1, 5.0), 0.0, {});
+  EXPECT_EQ(q.size(), 1);
+  EXPECT_NEAR(q.end_s(), 1.0, 1e-9);  // max(blend, 2 * 1 m / 2 m/s)
+  EXPECT_LT((q.sample(2.0).position_m - Eigen::Vector3d(0.0, 0.0, 1.0)).norm(), kTol);
+}
+
 TEST(ReferenceQueue, PlanOffsetsAreRotatedByTheStartYaw) {
   ReferenceQueue q(ReferenceParams{});
   ReferenceQueue::Start start;

@@ -37,6 +37,9 @@ class ClosedLoop {
   void start_plan(const plan::ReferencePlan& plan) noexcept;
   // Hover where the vehicle is now.
   void hold_here() noexcept;
+  // Descend vertically to z = 0 (one minimum-jerk move at speed_m_s on
+  // average, from the current velocity) and stay there.
+  void land(double speed_m_s) noexcept;
 
   // Advances one control step (step_s).
   StepResult step() noexcept;

@@ -24,12 +24,17 @@ class ControlLoop {
   void apply(const PlanMessage& m) noexcept;
   // No plan for longer than the stale timeout: hold position until one comes.
   void mark_stale() noexcept;
+  // No plan for longer than the failsafe timeout: hold (plans resume the
+  // flight) or land (descend to z = 0 and ignore every later plan).
+  void mark_failsafe(bool land, double land_speed_m_s) noexcept;
   // One control step (and every record_every steps a telemetry record).
   void step() noexcept;
 
   [[nodiscard]] FlightMode mode() const noexcept { return mode_; }
   [[nodiscard]] int flown_region() const noexcept { return region_; }
   [[nodiscard]] std::uint64_t replans() const noexcept { return replans_; }
+  [[nodiscard]] std::uint64_t escapes() const noexcept { return escapes_; }
+  [[nodiscard]] bool landed_by_failsafe() const noexcept { return landing_; }
   [[nodiscard]] std::uint64_t steps() const noexcept { return steps_; }
   [[nodiscard]] std::uint64_t saturated_steps() const noexcept { return saturated_steps_; }
   [[nodiscard]] double peak_tilt_rad() const noexcept { return peak_tilt_rad_; }
@@ -44,6 +49,8 @@ class ControlLoop {
   FlightMode mode_ = FlightMode::kWaiting;
   int region_ = 0;
   std::uint64_t replans_ = 0;
+  std::uint64_t escapes_ = 0;
+  bool landing_ = false;
   std::uint64_t steps_ = 0;
   std::uint64_t saturated_steps_ = 0;
   double peak_tilt_rad_ = 0.0;

@@ -29,6 +29,7 @@
 #include "tgboa/pipeline/frame_source.hpp"
 #include "tgboa/pipeline/pipeline_params.hpp"
 #include "tgboa/pipeline/telemetry_writer.hpp"
+#include "tgboa/pipeline/vehicle_feedback.hpp"
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/plan/reference_params.hpp"
 #include "tgboa/vision/vision_params.hpp"
@@ -47,6 +48,13 @@ struct PipelineConfig {
   TelemetryOutputs telemetry;
   bool lock_step = false;   // replay: deterministic, simulated time follows PTS
   int forced_region = 0;    // > 0: always fly this region when free (paper runs)
+  // Closed-loop flight (tgboa demo): the control thread publishes the state
+  // here (see vehicle_feedback.hpp); with has_goal the plan thread aims at
+  // goal_world_m from the published position instead of plan.goal_direction,
+  // and shortens the vector when the goal is nearer than plan.distance_m.
+  VehicleFeedback* feedback = nullptr;
+  bool has_goal = false;
+  Eigen::Vector3d goal_world_m = Eigen::Vector3d::Zero();
 };
 
 struct LinkCounters {
@@ -61,6 +69,9 @@ struct ControlStats {
   std::uint64_t plans_received = 0;
   std::uint64_t plans_superseded = 0;    // drained but replaced by a newer one in the same step
   std::uint64_t stale_periods = 0;
+  std::uint64_t failsafe_activations = 0;
+  std::uint64_t escapes = 0;
+  bool landed_by_failsafe = false;
   std::uint64_t replans = 0;
   std::uint64_t saturated_steps = 0;
   double peak_tilt_rad = 0.0;

@@ -2,9 +2,32 @@
 // Settings of the threaded pipeline: buffers, the control thread, replanning
 // and telemetry. Defaults aim at a 640x480, 90 fps stream on a 2-core machine.
 
+#include <array>
+
+#include "tgboa/core/config_error.hpp"
 #include "tgboa/core/params.hpp"
 
 namespace tgboa::pipeline {
+
+// When the flown trajectory is replaced (ReplanPolicy).
+enum class ReplanMode {
+  kBlocked,  // Figure 12: keep the flown region while it is free
+  kBetter,   // also switch when the selector (goal angle, clearance, hysteresis) prefers another region
+};
+inline constexpr std::array<core::Choice<ReplanMode>, 2> kReplanModeChoices{{
+    {"blocked", ReplanMode::kBlocked},
+    {"better", ReplanMode::kBetter},
+}};
+
+// What the controller does when the video link stays silent past failsafe_timeout_ms.
+enum class FailsafeAction {
+  kHold,  // keep hovering where the link was lost; resume when plans return
+  kLand,  // descend vertically to z = 0 at land_speed_m_s and stay there (later plans are ignored)
+};
+inline constexpr std::array<core::Choice<FailsafeAction>, 2> kFailsafeChoices{{
+    {"hold", FailsafeAction::kHold},
+    {"land", FailsafeAction::kLand},
+}};
 
 struct PipelineParams {
   int pool_frames = 8;
@@ -15,6 +38,12 @@ struct PipelineParams {
   bool lock_memory = true;
   double stale_timeout_ms = 100.0;
   int replan_confirm_frames = 2;
+  ReplanMode replan = ReplanMode::kBlocked;
+  double escape_after_s = 0.0;
+  double escape_climb_m = 1.5;
+  double failsafe_timeout_ms = 1000.0;
+  FailsafeAction failsafe = FailsafeAction::kHold;
+  double land_speed_m_s = 0.5;
   int mailbox_capacity = 16;
   int telemetry_queue_capacity = 16384;
   int control_record_every = 10;
@@ -34,6 +63,17 @@ struct PipelineParams {
            "Live: no plan for this long -> the controller holds position and the state is reported stale");
     v.integer("replan_confirm_frames", replan_confirm_frames, {1, 1000}, "frames",
               "Consecutive frames the current target must be blocked before a new trajectory is started (hysteresis)");
+    v.choice("replan", replan, kReplanModeChoices,
+             "blocked: a new trajectory only when the flown region is blocked (Figure 12); better: also when the "
+             "selector has preferred another region for replan_confirm_frames frames (closed-loop flight to a goal)");
+    v.real("escape_after_s", escape_after_s, {0.0, 3600.0}, "s",
+           "No region free for this long (stream time) -> climb escape_climb_m and look again; 0 holds for ever");
+    v.real("escape_climb_m", escape_climb_m, {0.1, 100.0}, "m", "Height gained by one escape climb");
+    v.real("failsafe_timeout_ms", failsafe_timeout_ms, {1.0, 3.6e6}, "ms",
+           "Live: no plan for this long (counted from the last plan, so after stale_timeout_ms) -> failsafe");
+    v.choice("failsafe", failsafe, kFailsafeChoices,
+             "hold: keep hovering and resume when plans return; land: descend to z = 0 and stay landed");
+    v.real("land_speed_m_s", land_speed_m_s, {0.05, 5.0}, "m/s", "Average descent speed of the land failsafe");
     v.integer("mailbox_capacity", mailbox_capacity, {2, 4096}, "plans",
               "Plan -> control mailbox; the controller drains it every step and flies the newest plan");
     v.integer("telemetry_queue_capacity", telemetry_queue_capacity, {256, 1 << 22}, "records",
@@ -42,7 +82,11 @@ struct PipelineParams {
               "One controller telemetry record (CSV row) every this many control steps");
     v.real("progress_period_s", progress_period_s, {0.1, 3600.0}, "s", "Period of the progress line on stderr");
   }
-  void validate() const {}
+  void validate() const {
+    if (failsafe_timeout_ms < stale_timeout_ms) {
+      throw core::ConfigError("pipeline.failsafe_timeout_ms", "must not be shorter than pipeline.stale_timeout_ms");
+    }
+  }
 };
 
 }  // namespace tgboa::pipeline

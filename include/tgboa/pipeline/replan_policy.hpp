@@ -5,6 +5,9 @@
 // current choice is adopted (a new trajectory from the current position),
 // or "hold" when nothing is free. Leaving "hold" also needs confirm_frames
 // frames with a free choice. One noisy frame therefore never flips the plan.
+// With follow_selector (ReplanMode::kBetter, flying to a goal) a free flown
+// region is also left once the selector has preferred another one for
+// confirm_frames frames; the selector's own hysteresis keeps near-ties put.
 // Deterministic; owned by the plan thread.
 
 #include "tgboa/vision/correlator.hpp"
@@ -13,7 +16,8 @@ namespace tgboa::pipeline {
 
 class ReplanPolicy {
  public:
-  explicit ReplanPolicy(int confirm_frames) noexcept : confirm_frames_(confirm_frames < 1 ? 1 : confirm_frames) {}
+  explicit ReplanPolicy(int confirm_frames, bool follow_selector = false) noexcept
+      : confirm_frames_(confirm_frames < 1 ? 1 : confirm_frames), follow_selector_(follow_selector) {}
 
   struct Decision {
     int flown_index = -1;  // region index to fly, -1 to hold
@@ -28,6 +32,7 @@ class ReplanPolicy {
 
  private:
   int confirm_frames_;
+  bool follow_selector_;
   bool started_ = false;
   int current_ = -1;
   int pending_frames_ = 0;

@@ -32,7 +32,9 @@ struct FrameRecord {
   std::int64_t capture_to_plan_ns = 0;
 };
 
-enum class FlightMode : std::uint8_t { kWaiting, kFlying, kHolding, kStale };
+// kEscaping: no region free for escape_after_s, climbing to look again;
+// kFailsafe: the link has been silent for failsafe_timeout_ms (hold or land).
+enum class FlightMode : std::uint8_t { kWaiting, kFlying, kHolding, kStale, kEscaping, kFailsafe };
 [[nodiscard]] const char* to_string(FlightMode mode) noexcept;
 
 // One every PipelineParams::control_record_every control steps; written by
@@ -51,7 +53,7 @@ struct ControlRecord {
 
 // Discrete controller events (replans, stale, resumed), for the summary.
 struct EventRecord {
-  enum class Kind : std::uint8_t { kReplan, kHold, kStale, kResumed, kDiverged } kind = Kind::kReplan;
+  enum class Kind : std::uint8_t { kReplan, kHold, kStale, kResumed, kDiverged, kEscape, kFailsafe } kind = Kind::kReplan;
   double t_s = 0.0;
   std::uint64_t seq = 0;
   int region = 0;

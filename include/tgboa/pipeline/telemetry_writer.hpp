@@ -43,6 +43,8 @@ struct TelemetryAggregates {
   std::int64_t last_arrival_ns = 0;
   std::uint64_t replans = 0;
   std::uint64_t stale_events = 0;
+  std::uint64_t failsafe_events = 0;
+  std::uint64_t escape_events = 0;
   std::vector<EventRecord> events;  // first kMaxEvents
   static constexpr std::size_t kMaxEvents = 1000;
 };

@@ -48,7 +48,8 @@ class ReferenceQueue {
   // starting at `start`: steps mode holds start + R_z(yaw) w_i for plan.hold_s
   // each; smooth mode moves there with minimum-jerk segments of
   // min(move_s, hold_s) that begin with the start velocity and acceleration
-  // (no jump in the reference) and end at rest, then holds. A hold plan
+  // (no jump in the reference) and end at rest, then holds; cruise mode flies
+  // the whole vector at cruise_speed_m_s (see start_cruise). A hold plan
   // hovers at start.position_m. Waypoint indices continue from the last plan.
   void start_plan(const ReferencePlan& plan, double t_now_s, const Start& start) noexcept;
 
@@ -63,6 +64,7 @@ class ReferenceQueue {
   [[nodiscard]] bool empty() const noexcept { return count_ == 0; }
 
  private:
+  void start_cruise(const Eigen::Vector3d& vector_world_m, double t_now_s, const Start& start) noexcept;
   [[nodiscard]] const ReferenceSegment& back() const noexcept {
     return segments_[static_cast<std::size_t>((head_ + count_ - 1) % kCapacity)];
   }

@@ -23,6 +23,12 @@ class TrajectoryPlanner {
   [[nodiscard]] Plan plan(const vision::Occupancy& occupancy, const Eigen::Vector3d& origin_m, int forced_region_id,
                           int current_index) noexcept;
 
+  // Where the goal is now, in the level body frame (closed-loop flight: the
+  // vehicle moves, so the direction changes); a zero vector is ignored.
+  void set_goal_direction(const Eigen::Vector3d& goal_body) noexcept {
+    if (goal_body.squaredNorm() > 1e-18) goal_direction_ = goal_body;
+  }
+
   // The straight trajectory to any region (free or not), for reports.
   [[nodiscard]] LineTrajectory trajectory_to(int index, const Eigen::Vector3d& origin_m) const noexcept;
 
