@@ -110,7 +110,18 @@ int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noex
     const ClassMeans m = class_means(histogram_, threshold);
     if (m.above - m.below < min_contrast_levels_) {
       low_contrast_ = true;
-      std::memset(mask.data(), 0, static_cast<std::size_t>(gray.width_px) * static_cast<std::size_t>(gray.height_px));
+      double weighted = 0.0;
+      double count = 0.0;
+      for (std::size_t i = 0; i < histogram_.size(); ++i) {
+        weighted += static_cast<double>(i) * static_cast<double>(histogram_[i]);
+        count += static_cast<double>(histogram_[i]);
+      }
+      const double mean = count > 0.0 ? weighted / count : 0.0;
+      const bool filled = uniform_object_level_ <= 255 &&
+                          (polarity_ == Polarity::kBright ? mean >= uniform_object_level_
+                                                          : mean <= 255.0 - uniform_object_level_);
+      std::memset(mask.data(), filled ? 0xFF : 0x00,
+                  static_cast<std::size_t>(gray.width_px) * static_cast<std::size_t>(gray.height_px));
       return threshold;
     }
   }

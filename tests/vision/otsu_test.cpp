@@ -95,5 +95,21 @@ TEST(Otsu, ContrastFloorTurnsAUniformSceneIntoNoObjects) {
   EXPECT_GT(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 1000);
 }
 
+TEST(Otsu, AUniformBrightFrameBelowTheContrastFloorIsOneObstacleFillingTheView) {
+  const vision::RegionGrid grid(320, 240, 4, 4);
+  const cv::Mat dark_empty = testing::frame_with_objects_in(grid, {}, 9);  // background noise only
+  cv::Mat bright_full = dark_empty + cv::Scalar(150);                     // the same noise, object-bright
+  core::ImageBuffer mask(320, 240);
+  Binarizer floor(Polarity::kBright, 40, /*uniform_object_level=*/128);
+  floor.process(view_of(bright_full), mask);
+  EXPECT_TRUE(floor.last_low_contrast());
+  EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 320 * 240);
+  floor.process(view_of(dark_empty), mask);  // a dark uniform frame is still empty
+  EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 0);
+  Binarizer dark(Polarity::kDark, 40, 128);  // dark objects: the dark uniform frame is the obstacle
+  dark.process(view_of(dark_empty), mask);
+  EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 320 * 240);
+}
+
 }  // namespace
 }  // namespace tgboa::vision

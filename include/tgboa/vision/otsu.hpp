@@ -35,17 +35,20 @@ struct ClassMeans {
 // The binarize stage's algorithm. Not thread-safe; one instance per thread.
 class Binarizer {
  public:
-  explicit Binarizer(Polarity polarity = Polarity::kBright, int min_contrast_levels = 0) noexcept
-      : polarity_(polarity), min_contrast_levels_(min_contrast_levels) {}
+  explicit Binarizer(Polarity polarity = Polarity::kBright, int min_contrast_levels = 0,
+                     int uniform_object_level = 256) noexcept
+      : polarity_(polarity), min_contrast_levels_(min_contrast_levels), uniform_object_level_(uniform_object_level) {}
   explicit Binarizer(const VisionParams& params) noexcept
-      : Binarizer(params.polarity, params.min_contrast_levels) {}
+      : Binarizer(params.polarity, params.min_contrast_levels, params.uniform_object_level) {}
 
   // Thresholds gray into mask (255 = object, 0 = background) and returns the
   // Otsu threshold. Bright objects are pixels > T (cv::THRESH_BINARY), dark
   // objects pixels <= T (THRESH_BINARY_INV). mask must already fit the frame
   // (ImageBuffer::reserve), so this does not allocate. With a contrast
   // floor, a frame whose class means differ by less than it gets an empty
-  // mask (no objects) and the threshold is still returned.
+  // mask (no objects) and the threshold is still returned -- unless its mean
+  // is on the object side of uniform_object_level (bright: >= it, dark:
+  // <= 255 - it): then one obstacle fills the view and the mask is full.
   int process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept;
 
   // Whether the last frame fell below the contrast floor.
@@ -56,6 +59,7 @@ class Binarizer {
  private:
   Polarity polarity_;
   int min_contrast_levels_;
+  int uniform_object_level_;
   bool low_contrast_ = false;
   Histogram histogram_{};
 };

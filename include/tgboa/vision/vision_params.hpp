@@ -29,6 +29,7 @@ struct VisionParams {
   int grid_cols = 4;
   int overlap_tolerance_px = 0;
   int min_contrast_levels = 0;
+  int uniform_object_level = 256;
 
   template <class V>
   void visit(V& v) {
@@ -46,6 +47,9 @@ struct VisionParams {
     v.integer("min_contrast_levels", min_contrast_levels, {0, 255}, "grey levels",
               "Otsu always splits a frame in two; if the class means differ by less than this the frame has no "
               "objects (an empty scene is not half obstacles). 0 keeps the paper's behaviour");
+    v.integer("uniform_object_level", uniform_object_level, {0, 256}, "grey level",
+              "A frame below the contrast floor whose mean is at least this (dark polarity: at most 255 minus "
+              "this) is one obstacle filling the view: all blocked, not empty. 256 disables");
   }
   void validate() const {}
 };
