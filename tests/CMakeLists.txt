@@ -66,3 +66,4 @@ tgboa_add_test(bench_cli_test SOURCES app/bench_cli_test.cpp LIBS nlohmann_json:
 add_dependencies(bench_cli_test tgboa)
 tgboa_add_test(world_test SOURCES world/obstacle_test.cpp world/world_file_test.cpp world/world_generator_test.cpp
                world/world_camera_test.cpp LIBS tgboa_world LABELS unit)
+add_subdirectory(fuzz)

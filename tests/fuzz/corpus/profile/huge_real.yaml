@@ -1,0 +1,3 @@
+camera:
+  cx_px: auto
+  fx_px: 1e400

@@ -1,0 +1,2 @@
+pipeline:
+  pool_frames: 1

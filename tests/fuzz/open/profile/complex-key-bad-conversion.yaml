@@ -1,0 +1,2 @@
+camera:
+ ? cx_px: au
