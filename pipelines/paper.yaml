@@ -122,3 +122,42 @@ pipeline:
   telemetry_queue_capacity: 16384
   control_record_every: 10    # controller CSV at 100 Hz
   progress_period_s: 5.0
+
+# Used by `tgboa demo` only (the closed-loop flight through a simulated world;
+# docs/world.md, docs/demo.md). The demo starts from pipelines/demo.yaml's changes.
+world:
+  distance_m: 60.0            # goal f_B this far ahead of the start f_A (world x)
+  corridor_width_m: 8.0
+  corridor_height_m: 5.0      # no obstacle is taller: going over is always possible
+  altitude_m: 1.5
+  density_per_100m2: 2.0      # obstacles per 100 m^2 of corridor floor (60 x 8 m: 10 obstacles)
+  pole_fraction: 0.4
+  sphere_fraction: 0.2
+  box_min_size_m: 0.4
+  box_max_size_m: 2.0
+  box_min_height_m: 1.0
+  box_max_height_m: 4.0
+  pole_min_radius_m: 0.1
+  pole_max_radius_m: 0.4
+  pole_min_height_m: 2.5
+  pole_max_height_m: 5.0
+  sphere_min_radius_m: 0.4
+  sphere_max_radius_m: 1.2
+  start_keepout_m: 4.0
+  goal_keepout_m: 3.0
+
+render:
+  sensing_range_m: 15.0       # only obstacles this near are drawn
+  near_plane_m: 0.05
+  background_level: 45
+  background_noise: 12
+  object_level: 205
+  object_noise: 12
+
+demo:
+  drone_radius_m: 0.25        # F-450
+  goal_radius_m: 1.0
+  time_limit_s: 0.0           # 0: 3 x the straight-line time at cruise speed + 20 s
+  fps_hz: 90.0
+  video_every_frames: 3       # annotated camera video at 30 fps
+  video_max_s: 60.0

@@ -12,6 +12,10 @@ target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_TOOLS_DIR="${PROJECT_SOUR
 target_sources(tgboa_app_lib PRIVATE run_commands.cpp video_frame_source.cpp stop_signals.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_pipeline tgboa_ingest tgboa_scene)
 
+# `tgboa demo`: closed-loop flight through a simulated world (docs/demo.md; tools/plot_world.py).
+target_sources(tgboa_app_lib PRIVATE demo_command.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_demo tgboa_world)
+
 add_executable(tgboa main.cpp)
 target_link_libraries(tgboa PRIVATE tgboa_app_lib)
 set_target_properties(tgboa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -406,8 +406,10 @@ RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
 
   telemetry.start([&s, &source] {
     const SourceStats st = source.stats();
+    const std::string note = source.progress_note();
     return "dropped " + std::to_string(s.dropped_no_slot.load()) + "  decoder errors " +
-           std::to_string(st.decoder_errors) + "  lost packets " + std::to_string(st.packets_lost);
+           std::to_string(st.decoder_errors) + "  lost packets " + std::to_string(st.packets_lost) +
+           (note.empty() ? "" : "  " + note);
   });
   const std::int64_t t0 = core::monotonic_ns();
   const double cpu0 = process_cpu_s();

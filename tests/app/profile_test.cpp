@@ -12,6 +12,13 @@ TEST(Profile, PaperYamlEqualsTheBuiltInDefault) {
   EXPECT_EQ(core::params_to_json(from_file), core::params_to_json(Profile{}));
 }
 
+TEST(Profile, DemoYamlOnThePaperProfileEqualsTheBuiltInDemoProfile) {
+  Profile from_file;
+  core::read_yaml_file(std::string(TGBOA_SOURCE_DIR) + "/pipelines/demo.yaml", from_file);
+  EXPECT_EQ(core::params_to_json(from_file), core::params_to_json(demo_profile()));
+  EXPECT_NE(core::params_to_json(demo_profile()), core::params_to_json(Profile{}));
+}
+
 TEST(Profile, ConfigurationReferenceIsUpToDate) {
   // docs/configuration.md embeds the generated table; regenerate it with
   // `tgboa params --markdown` when this fails.

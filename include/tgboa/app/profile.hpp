@@ -6,6 +6,7 @@
 #include <string>
 
 #include "tgboa/control/controller_params.hpp"
+#include "tgboa/demo/demo_params.hpp"
 #include "tgboa/dynamics/simulation_params.hpp"
 #include "tgboa/dynamics/vehicle_params.hpp"
 #include "tgboa/ingest/ingest_params.hpp"
@@ -14,6 +15,8 @@
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/plan/reference_params.hpp"
 #include "tgboa/vision/vision_params.hpp"
+#include "tgboa/world/render_params.hpp"
+#include "tgboa/world/world_generator.hpp"
 
 namespace tgboa::app {
 
@@ -27,6 +30,9 @@ struct Profile {
   dynamics::SimulationParams simulation;
   ingest::IngestParams ingest;
   pipeline::PipelineParams pipeline;
+  world::WorldGenParams world;
+  world::RenderParams render;
+  demo::DemoParams demo;
 
   template <class V>
   void visit(V& v) {
@@ -39,6 +45,9 @@ struct Profile {
     v.section("simulation", simulation, "Closed-loop simulation (`tgboa simulate`): step and disturbances.");
     v.section("ingest", ingest, "Video input: RTP over UDP, files and test patterns (GStreamer, docs/ingest.md).");
     v.section("pipeline", pipeline, "The real-time pipeline: frame pool, 1 kHz control thread, replanning, telemetry.");
+    v.section("world", world, "`tgboa demo`: the seeded random worlds between start f_A and goal f_B (docs/world.md).");
+    v.section("render", render, "`tgboa demo`: the world camera (level gimbal, looking along body x; docs/world.md).");
+    v.section("demo", demo, "`tgboa demo`: the closed-loop flight (vehicle size, goal, time limit; docs/demo.md).");
   }
   void validate() const {
     camera.validate();
@@ -50,12 +59,23 @@ struct Profile {
     simulation.validate();
     ingest.validate();
     pipeline.validate();
+    world.validate();
+    render.validate();
+    demo.validate();
   }
 };
 
 // The built-in default (the paper's settings), or the profile in path.
 // Throws core::ConfigError naming the key on any problem.
 [[nodiscard]] Profile load_profile(const std::string& path);
+
+// The closed-loop demo's built-in profile: the paper's, with the changes a
+// flight to a goal needs (cruise references, replanning towards the goal, an
+// escape climb, a contrast floor; docs/demo.md). pipelines/demo.yaml lists
+// exactly these changes (a test checks it). With a path, that file is read
+// on top of them.
+[[nodiscard]] Profile demo_profile();
+[[nodiscard]] Profile load_demo_profile(const std::string& path);
 
 // The pipeline's settings from a profile (telemetry outputs left empty).
 [[nodiscard]] pipeline::PipelineConfig pipeline_config(const Profile& profile, bool lock_step);

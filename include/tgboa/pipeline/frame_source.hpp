@@ -58,6 +58,9 @@ class FrameSource {
   // Any thread.
   [[nodiscard]] virtual SourceStats stats() const noexcept = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+  // Any thread (the telemetry writer's progress line): what the source adds
+  // to it, e.g. the closed-loop demo's distance to goal. Empty by default.
+  [[nodiscard]] virtual std::string progress_note() const { return {}; }
 };
 
 }  // namespace tgboa::pipeline

@@ -71,6 +71,12 @@ class VehicleFeedback {
     return snapshot_;
   }
 
+  // Any thread: whether close() was called.
+  [[nodiscard]] bool closed() const {
+    std::lock_guard lock(mutex_);
+    return closed_;
+  }
+
   // Any thread: waits until the plan of frame seq was applied; false when
   // closed or after timeout (out untouched then).
   [[nodiscard]] bool wait_applied(std::uint64_t seq, std::chrono::milliseconds timeout, VehicleSnapshot& out) {

@@ -1,0 +1,108 @@
+#include "tgboa/demo/world_frame_source.hpp"
+
+#include <fmt/format.h>
+#include <time.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "tgboa/core/clock.hpp"
+#include "tgboa/ingest/rtp_sender.hpp"
+
+namespace tgboa::demo {
+
+WorldView::WorldView(const world::World& world, const plan::CameraParams& camera, int width_px, int height_px,
+                     const world::RenderParams& render, const DemoParams& demo, double time_limit_s,
+                     std::uint32_t seed, CameraVideo* video, const std::atomic<bool>* interrupt)
+    : world_(&world),
+      camera_(camera, width_px, height_px, render, seed),
+      judge_(world, demo.drone_radius_m, demo.goal_radius_m, time_limit_s),
+      video_(video),
+      interrupt_(interrupt),
+      video_every_(demo.video_every_frames),
+      video_max_s_(demo.video_max_s),
+      period_ns_(static_cast<std::int64_t>(std::llround(1e9 / demo.fps_hz))) {
+  distance_m_.store(judge_.distance_to_goal_m());
+}
+
+bool WorldView::observe(std::uint64_t k, const pipeline::VehicleSnapshot& v) {
+  if (interrupt_ != nullptr && interrupt_->load(std::memory_order_relaxed)) return false;
+  if (judge_.update(v.t_s, v.p_world_m)) {
+    distance_m_.store(judge_.distance_to_goal_m(), std::memory_order_relaxed);
+    return false;
+  }
+  distance_m_.store(judge_.distance_to_goal_m(), std::memory_order_relaxed);
+  region_.store(v.region, std::memory_order_relaxed);
+  mode_.store(static_cast<int>(v.mode), std::memory_order_relaxed);
+  camera_.render(*world_, v.p_world_m, v.euler_rad.z(), k, frame_);
+  if (video_ != nullptr && k % static_cast<std::uint64_t>(video_every_) == 0 && v.t_s <= video_max_s_) {
+    video_->add(frame_, v, judge_.distance_to_goal_m(), static_cast<std::int64_t>(k) * period_ns_);
+  }
+  return true;
+}
+
+std::string WorldView::progress() const {
+  const auto mode = static_cast<pipeline::FlightMode>(mode_.load(std::memory_order_relaxed));
+  return fmt::format("goal {:.1f} m  R{} {}", distance_m_.load(std::memory_order_relaxed),
+                     region_.load(std::memory_order_relaxed), pipeline::to_string(mode));
+}
+
+pipeline::SourceEnd WorldFrameSource::run(pipeline::FrameSink& sink) {
+  pipeline::VehicleSnapshot v = feedback_.latest();
+  for (std::uint64_t k = 0;; ++k) {
+    if (k > 0) {
+      // Frame k shows the world from where the plan of frame k-1 left the vehicle.
+      while (!feedback_.wait_applied(k - 1, std::chrono::milliseconds(50), v)) {
+        if (stop_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
+        if (feedback_.closed()) return {false, false, "world camera: the control thread ended early"};
+      }
+    }
+    if (stop_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
+    if (!view_.observe(k, v)) return {true, true, "flight over: " + view_.judge().outcome().end_reason()};
+    const cv::Mat& f = view_.frame();
+    pipeline::SourceFrame frame;
+    frame.y = core::GrayView{f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)};
+    frame.pts_ns = static_cast<std::int64_t>(k) * period_ns_;
+    frame.arrival_ns = core::monotonic_ns();
+    frames_.fetch_add(1, std::memory_order_relaxed);
+    if (!sink.on_frame(frame)) return {true, false, "stopped by the pipeline"};
+  }
+}
+
+pipeline::SourceStats WorldFrameSource::stats() const noexcept {
+  pipeline::SourceStats s;
+  s.frames = frames_.load(std::memory_order_relaxed);
+  return s;
+}
+
+std::string WorldStreamer::run(const std::function<void()>& on_done) {
+  ingest::RtpSender sender = ingest::RtpSender::open(sender_);
+  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / sender_.fps));
+  timespec deadline{};
+  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  std::string error;
+  for (std::uint64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k) {
+    const pipeline::VehicleSnapshot v = feedback_.latest();
+    if (!view_.observe(k, v)) break;
+    const cv::Mat& f = view_.frame();
+    if (!sender.push(core::GrayView{f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)},
+                     static_cast<std::int64_t>(k) * period_ns)) {
+      error = "world streamer: the RTP sender failed";
+      break;
+    }
+    frames_.fetch_add(1, std::memory_order_relaxed);
+    deadline.tv_nsec += static_cast<long>(period_ns);
+    while (deadline.tv_nsec >= 1'000'000'000) {
+      deadline.tv_nsec -= 1'000'000'000;
+      ++deadline.tv_sec;
+    }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
+    }
+  }
+  const ingest::Status st = sender.finish();
+  if (error.empty() && !st.ok) error = st.message;
+  on_done();
+  return error;
+}
+
+}  // namespace tgboa::demo
