@@ -113,8 +113,10 @@ pipeline:
   stale_timeout_ms: 100.0
   replan_confirm_frames: 2
   replan: blocked            # Figure 12: new trajectory only when the flown region is blocked
+  better_dwell_s: 2.0        # replan better only: keep a free flown region at least this long
   escape_after_s: 0.0        # 0: hold for ever when nothing is free (paper); tgboa demo climbs after 2 s
   escape_climb_m: 1.5
+  escape_backoff_m: 1.0
   failsafe_timeout_ms: 1000.0  # live: link silent this long -> failsafe
   failsafe: hold               # hold (resume when plans return) or land
   land_speed_m_s: 0.5

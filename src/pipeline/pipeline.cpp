@@ -178,7 +178,8 @@ Eigen::Vector3d goal_in_level_body(const Eigen::Vector3d& goal_world_m, const Ve
 void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   GridCache cache(s.config.vision, s.config.plan, s.config.camera);
   const PipelineParams& pipe = s.config.pipeline;
-  ReplanPolicy policy(pipe.replan_confirm_frames, pipe.replan == ReplanMode::kBetter);
+  ReplanPolicy policy(pipe.replan_confirm_frames, pipe.replan == ReplanMode::kBetter,
+                      static_cast<std::int64_t>(pipe.better_dwell_s * 1e9));
   const plan::PlanParams& pp = s.config.plan;
   const bool aim = s.config.has_goal && s.config.feedback != nullptr;
   const auto escape_after_ns = static_cast<std::int64_t>(pipe.escape_after_s * 1e9);
@@ -195,7 +196,7 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     }
     const plan::Plan choice =
         planner.plan(slot.occupancy, Eigen::Vector3d::Zero(), s.config.forced_region, policy.current_index());
-    const ReplanPolicy::Decision d = policy.update(slot.occupancy, choice.selected_index);
+    const ReplanPolicy::Decision d = policy.update(slot.occupancy, choice.selected_index, slot.pts_ns);
 
     PlanMessage msg;
     msg.seq = slot.seq;
@@ -214,9 +215,9 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
         blocked = true;
         blocked_since_pts_ns = slot.pts_ns;
       } else if (escape_after_ns > 0 && slot.pts_ns - blocked_since_pts_ns >= escape_after_ns) {
-        // Nothing free for escape_after_s of stream time: climb and look again.
+        // Nothing free for escape_after_s of stream time: back off, climb and look again.
         msg.escape = true;
-        msg.plan = plan::ReferencePlan::from_vector(Eigen::Vector3d(0.0, 0.0, pipe.escape_climb_m), 1, pp.hold_s, 0);
+        msg.plan = plan::ReferencePlan::from_vector(Eigen::Vector3d(-pipe.escape_backoff_m, 0.0, pipe.escape_climb_m), 1, pp.hold_s, 0);
         blocked_since_pts_ns = slot.pts_ns;
       }
     }

@@ -33,6 +33,15 @@ TEST(ReplanPolicy, FollowingTheSelectorSwitchesToAPreferredFreeRegionAfterConfir
   EXPECT_EQ(p.update(free_except({}), 0).flown_index, 0);
 }
 
+TEST(ReplanPolicy, APreferredRegionWaitsForTheDwellButABlockedOneDoesNot) {
+  constexpr std::int64_t kS = 1'000'000'000;
+  ReplanPolicy p(1, /*follow_selector=*/true, /*better_dwell_ns=*/2 * kS);
+  p.update(free_except({}), 3, 0);
+  EXPECT_EQ(p.update(free_except({}), 0, kS).flown_index, 3);  // preferred, but flown for 1 s only
+  EXPECT_EQ(p.update(free_except({}), 0, 2 * kS).flown_index, 0);  // 2 s: back towards the goal
+  EXPECT_EQ(p.update(free_except({1}), 6, 2 * kS + 1).flown_index, 6);  // blocked: switch at once
+}
+
 TEST(ReplanPolicy, SwitchesAfterTheTargetIsBlockedForConfirmFrames) {
   ReplanPolicy p(3);
   p.update(free_except({}), 6);

@@ -39,8 +39,10 @@ struct PipelineParams {
   double stale_timeout_ms = 100.0;
   int replan_confirm_frames = 2;
   ReplanMode replan = ReplanMode::kBlocked;
+  double better_dwell_s = 2.0;
   double escape_after_s = 0.0;
   double escape_climb_m = 1.5;
+  double escape_backoff_m = 1.0;
   double failsafe_timeout_ms = 1000.0;
   FailsafeAction failsafe = FailsafeAction::kHold;
   double land_speed_m_s = 0.5;
@@ -66,9 +68,14 @@ struct PipelineParams {
     v.choice("replan", replan, kReplanModeChoices,
              "blocked: a new trajectory only when the flown region is blocked (Figure 12); better: also when the "
              "selector has preferred another region for replan_confirm_frames frames (closed-loop flight to a goal)");
+    v.real("better_dwell_s", better_dwell_s, {0.0, 3600.0}, "s",
+           "replan better: a free flown region is kept at least this long (stream time) before a preferred one "
+           "replaces it, so a climb or turn past an obstacle is not cut short when it leaves the view");
     v.real("escape_after_s", escape_after_s, {0.0, 3600.0}, "s",
            "No region free for this long (stream time) -> climb escape_climb_m and look again; 0 holds for ever");
     v.real("escape_climb_m", escape_climb_m, {0.1, 100.0}, "m", "Height gained by one escape climb");
+    v.real("escape_backoff_m", escape_backoff_m, {0.0, 100.0}, "m",
+           "Distance backed off (against the camera axis) during an escape climb, so the view widens");
     v.real("failsafe_timeout_ms", failsafe_timeout_ms, {1.0, 3.6e6}, "ms",
            "Live: no plan for this long (counted from the last plan, so after stale_timeout_ms) -> failsafe");
     v.choice("failsafe", failsafe, kFailsafeChoices,
