@@ -44,6 +44,20 @@ using testing::kLayouts;
 
 constexpr int kFrames = 270;  // 3 s at 90 fps
 
+// Under ASan the decoder and the relay run several times slower: on the two
+// shared cores the live path then drops frames at the appsink (measured: 90%
+// of the garbage-flood frames, 51% through 20 ms jitter), so the rate
+// expectations are relaxed there as they are under TSan; every frame that
+// arrives is still checked.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kUnderAsan = true;
+#else
+inline constexpr bool kUnderAsan = false;
+#endif
+std::size_t rate_required(int sent, double fraction) {
+  return required_frames(sent, kUnderAsan ? fraction / 2 : fraction);
+}
+
 class Faults : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::make_temp_dir("faults"); }
@@ -235,7 +249,7 @@ TEST_F(Faults, JitterIsRepairedByAJitterBufferLongerThanTheJitter) {
   expect_every_frame_accounted(r, l.live);
   // Measured 240 of 270: the first GOP is lost when the stream's first
   // packets arrive out of order (the jitter buffer starts at the first seen).
-  EXPECT_GE(l.check.records, required_frames(kFrames, 0.85));
+  EXPECT_GE(l.check.records, rate_required(kFrames, 0.85));
   EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
 }
 
@@ -250,7 +264,7 @@ TEST_F(Faults, DuplicatedPacketsAreCountedAndHarmless) {
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(r.source_stats.packets_duplicate + r.source_stats.packets_late, 0u);
   expect_every_frame_accounted(r, l.live);
-  EXPECT_GE(l.check.records, required_frames(kFrames, 0.99));
+  EXPECT_GE(l.check.records, rate_required(kFrames, 0.99));
   EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
 }
 
@@ -296,7 +310,7 @@ TEST_F(Faults, AGarbageFloodIsCountedAndAtLeast95PercentOfGoodFramesAreDecided) 
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(r.source_stats.invalid_packets, 0u) << "bad packets must be counted";
   for (const int k : {0, 1, 2, 4}) EXPECT_GT(f.sent[static_cast<std::size_t>(k)], 0u) << "kind " << k;
-  EXPECT_GE(f.check.records, required_frames(kFrames, 0.95)) << "received " << r.frames_in;
+  EXPECT_GE(f.check.records, rate_required(kFrames, 0.95)) << "received " << r.frames_in;
   EXPECT_EQ(f.check.right, f.check.records) << f.check.first_wrong;
   expect_every_frame_accounted(r, f.live);
 }
@@ -387,7 +401,7 @@ TEST_F(Faults, AResolutionChangeMidStreamIsFollowedByTheGridAndBuffers) {
     EXPECT_EQ(c.right, c.records) << p.width << "x" << p.height << ": " << c.first_wrong;
     // The first key frame of a restarted sender is lost while the RTP gate
     // confirms its SSRC, so a phase starts at its second key frame (30 frames).
-    EXPECT_GE(c.records, required_frames(p.count - 40, 0.95)) << p.width << "x" << p.height;
+    EXPECT_GE(c.records, rate_required(p.count - 40, 0.95)) << p.width << "x" << p.height;
   }
   // Every record's size is one the sender sent; the larger size grew the slots.
   for (const auto& j : records) {
