@@ -47,7 +47,7 @@ void ControlLoop::apply(const PlanMessage& m) noexcept {
   // changes (Figure 12), when flying resumes after a hold or a stale link,
   // or when the last trajectory has been flown to its end.
   const bool finished = loop_.time_s() >= loop_.reference_end_s();
-  if (m.flown_region != region_ || mode_ != FlightMode::kFlying || finished) {
+  if (m.flown_region != region_ || mode_ != FlightMode::kFlying || finished || m.restart) {
     loop_.start_plan(m.plan);
     region_ = m.flown_region;
     mode_ = FlightMode::kFlying;

@@ -175,6 +175,31 @@ Eigen::Vector3d goal_in_level_body(const Eigen::Vector3d& goal_world_m, const Ve
   return {c * d.x() + sn * d.y(), -sn * d.x() + c * d.y(), d.z()};
 }
 
+// Closed-loop flight: a vector that would take the vehicle below the floor
+// is levelled off at it (the camera does not see the ground).
+Eigen::Vector3d above_floor(Eigen::Vector3d v, double altitude_m, double floor_m) noexcept {
+  if (altitude_m + v.z() < floor_m) v.z() = floor_m - altitude_m;
+  return v;
+}
+
+// The region the goal is seen in when it is nearer than distance_m and in
+// front; kMaxRegions when it is just behind (within 3 m: where the vehicle
+// came from); -1 otherwise (too far, or outside the view).
+int goal_region(const plan::TrajectoryPlanner& planner, const vision::RegionGrid& grid,
+                const Eigen::Vector3d& goal_body, double distance_m) noexcept {
+  const double range_m = goal_body.norm();
+  if (range_m > distance_m) return -1;
+  if (goal_body.x() <= 0.3) return range_m < 3.0 ? vision::kMaxRegions : -1;
+  const Eigen::Vector2d px = planner.camera().project(goal_body);
+  for (int i = 0; i < grid.region_count(); ++i) {
+    const vision::PixelRect& r = grid.region(i).rect;
+    if (px.x() >= r.x_px && px.x() < r.x_px + r.width_px && px.y() >= r.y_px && px.y() < r.y_px + r.height_px) {
+      return i;
+    }
+  }
+  return -1;
+}
+
 void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   GridCache cache(s.config.vision, s.config.plan, s.config.camera);
   const PipelineParams& pipe = s.config.pipeline;
@@ -184,14 +209,18 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   const bool aim = s.config.has_goal && s.config.feedback != nullptr;
   const auto escape_after_ns = static_cast<std::int64_t>(pipe.escape_after_s * 1e9);
   bool blocked = false;
+  bool approaching = false;
   std::int64_t blocked_since_pts_ns = 0;
   stage_loop(s, s.to_plan, nullptr, [&](FrameSlot& slot, SlotIndex idx) {
     const int w = slot.gray.width_px();
     const int h = slot.gray.height_px();
     plan::TrajectoryPlanner& planner = cache.planner(w, h);
     Eigen::Vector3d goal_body = Eigen::Vector3d::Zero();
+    double altitude_m = 0.0;
     if (aim) {
-      goal_body = goal_in_level_body(s.config.goal_world_m, s.config.feedback->latest());
+      const VehicleSnapshot v = s.config.feedback->latest();
+      goal_body = goal_in_level_body(s.config.goal_world_m, v);
+      altitude_m = v.p_world_m.z();
       planner.set_goal_direction(goal_body);
     }
     const plan::Plan choice =
@@ -203,13 +232,30 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     msg.pts_ns = slot.pts_ns;
     msg.flown_region = d.flown_index + 1;
     msg.switched = d.switched;
-    if (d.flown_index >= 0) {
+    // Final approach: the goal is nearer than the planning distance and the
+    // region it is seen in is free (or it is just behind, where the vehicle
+    // has come from): fly straight to it instead of to a region centre.
+    const int goal_index = aim ? goal_region(planner, cache.grid(w, h), goal_body, pp.distance_m) : -1;
+    const bool final_approach =
+        goal_index >= 0 && (goal_index >= vision::kMaxRegions || slot.occupancy.is_free(goal_index));
+    if (final_approach) {
+      msg.flown_region = goal_index < vision::kMaxRegions ? goal_index + 1 : msg.flown_region;
+      if (msg.flown_region <= 0) msg.flown_region = 1;
+      msg.restart = !approaching;
+      msg.plan = plan::ReferencePlan::from_vector(above_floor(goal_body, altitude_m, pipe.min_altitude_m),
+                                                  pp.waypoint_count, pp.hold_s, msg.flown_region);
+      approaching = true;
+      blocked = false;
+    } else if (d.flown_index >= 0) {
+      approaching = false;
       Eigen::Vector3d vector_m = planner.target_m(d.flown_index);
       // A goal nearer than the planning distance: stop at its depth rather than fly past it.
       if (aim && goal_body.x() < vector_m.x()) vector_m *= std::max(goal_body.x(), 0.5) / vector_m.x();
+      if (aim) vector_m = above_floor(vector_m, altitude_m, pipe.min_altitude_m);
       msg.plan = plan::ReferencePlan::from_vector(vector_m, pp.waypoint_count, pp.hold_s, d.flown_index + 1);
       blocked = false;
     } else {
+      approaching = false;
       msg.plan = plan::ReferencePlan::hold();
       if (!blocked) {
         blocked = true;
@@ -217,7 +263,8 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
       } else if (escape_after_ns > 0 && slot.pts_ns - blocked_since_pts_ns >= escape_after_ns) {
         // Nothing free for escape_after_s of stream time: back off, climb and look again.
         msg.escape = true;
-        msg.plan = plan::ReferencePlan::from_vector(Eigen::Vector3d(-pipe.escape_backoff_m, 0.0, pipe.escape_climb_m), 1, pp.hold_s, 0);
+        msg.plan = plan::ReferencePlan::from_vector(Eigen::Vector3d(-pipe.escape_backoff_m, 0.0, pipe.escape_climb_m),
+                                                    1, pp.hold_s, 0);
         blocked_since_pts_ns = slot.pts_ns;
       }
     }

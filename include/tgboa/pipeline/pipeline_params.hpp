@@ -43,6 +43,7 @@ struct PipelineParams {
   double escape_after_s = 0.0;
   double escape_climb_m = 1.5;
   double escape_backoff_m = 1.0;
+  double min_altitude_m = 0.5;
   double failsafe_timeout_ms = 1000.0;
   FailsafeAction failsafe = FailsafeAction::kHold;
   double land_speed_m_s = 0.5;
@@ -76,6 +77,9 @@ struct PipelineParams {
     v.real("escape_climb_m", escape_climb_m, {0.1, 100.0}, "m", "Height gained by one escape climb");
     v.real("escape_backoff_m", escape_backoff_m, {0.0, 100.0}, "m",
            "Distance backed off (against the camera axis) during an escape climb, so the view widens");
+    v.real("min_altitude_m", min_altitude_m, {-1e6, 1e6}, "m",
+           "Flying to a goal (tgboa demo): vectors are levelled off so as not to go below this altitude; the camera "
+           "does not see the ground");
     v.real("failsafe_timeout_ms", failsafe_timeout_ms, {1.0, 3.6e6}, "ms",
            "Live: no plan for this long (counted from the last plan, so after stale_timeout_ms) -> failsafe");
     v.choice("failsafe", failsafe, kFailsafeChoices,

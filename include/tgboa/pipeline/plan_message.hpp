@@ -13,6 +13,7 @@ struct PlanMessage {
   bool end_of_stream = false;  // the last message: the control thread stops after it
   int flown_region = 0;        // region id to fly (0: hold), after ReplanPolicy
   bool switched = false;       // the decision changed on this frame
+  bool restart = false;        // start this trajectory now even if flown_region is unchanged (final approach)
   bool escape = false;         // no region free for escape_after_s: plan is the escape climb (flown_region 0)
   plan::ReferencePlan plan;    // trajectory to flown_region (body-frame offsets from the current position)
 };
