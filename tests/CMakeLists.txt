@@ -44,6 +44,8 @@ tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metr
 tgboa_add_test(reference_test SOURCES plan/reference_test.cpp LIBS tgboa_plan tgboa_alloc_counter LABELS unit)
 tgboa_add_test(pipeline_test SOURCES pipeline/replan_policy_test.cpp pipeline/control_loop_test.cpp
                pipeline/pipeline_test.cpp LIBS tgboa_pipeline LABELS pipeline)
+tgboa_add_test(stream_loss_test SOURCES pipeline/stream_loss_test.cpp LIBS tgboa_pipeline nlohmann_json::nlohmann_json
+               LABELS pipeline)
 tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgboa_pipeline tgboa_alloc_counter
                LABELS pipeline)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
