@@ -157,7 +157,13 @@ LiveRun run_live(const std::string& dir, int port, int send_port, const ingest::
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the last (delayed) packets arrive
     source.stop();
   });
-  run.result = pipeline::run_pipeline(config_for(dir, false), source);
+  try {
+    run.result = pipeline::run_pipeline(config_for(dir, false), source);
+  } catch (...) {
+    source.stop();
+    send.join();  // never destroy a joinable thread: the exception reaches the test
+    throw;
+  }
   send.join();
   run.records = frame_records(dir + "/frames.jsonl");
   return run;
@@ -455,6 +461,10 @@ TEST_F(Faults, AFullTelemetryDiskIsReportedAndTheFlightGoesOn) {
   std::printf("[/dev/full] control steps %.0f (files: %.0f), overruns %llu (files: %llu)\n", steps_full, steps_ok,
               full["control"]["overruns"].get<unsigned long long>(), ok["control"]["overruns"].get<unsigned long long>());
   EXPECT_GT(steps_full, 0.9 * steps_ok);
+  // And both fly at 1 kHz for the run's wall time (catch-up steps included).
+  for (const auto* j : {&ok, &full}) {
+    EXPECT_GT((*j)["control"]["steps"].get<double>(), 0.6 * 1000.0 * (*j)["wall_s"].get<double>()) << (*j)["control"].dump();
+  }
   if (!kUnderTsan) {
     EXPECT_GT(full["frames"]["processed"].get<double>(), 0.8 * ok["frames"]["processed"].get<double>());
   }
