@@ -11,6 +11,9 @@ vision:
   uniform_object_level: 128  # ... but a view filled by one obstacle is all blocked
   safety_margin_px: 16       # obstacles dilated: keep the vehicle's 0.25 m clear of edges
 
+plan:
+  clearance_weight_rad: 0.4  # prefer regions whose neighbours are free: the body is wider than a ray
+
 pipeline:
   replan: better             # follow the selector back towards the goal once past an obstacle
   escape_after_s: 2.0        # nothing free for 2 s: climb 1.5 m and look again

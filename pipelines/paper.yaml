@@ -117,7 +117,8 @@ pipeline:
   escape_after_s: 0.0        # 0: hold for ever when nothing is free (paper); tgboa demo climbs after 2 s
   escape_climb_m: 1.5
   escape_backoff_m: 1.0
-  min_altitude_m: 0.5        # flying to a goal (tgboa demo) only: vectors never go below this
+  min_altitude_m: 0.5        # flying to a goal (tgboa demo) only: no region whose vector ends below this
+  final_approach_m: 4.0      # flying to a goal only: this near, fly straight to it when its region is free
   failsafe_timeout_ms: 1000.0  # live: link silent this long -> failsafe
   failsafe: hold               # hold (resume when plans return) or land
   land_speed_m_s: 0.5

@@ -23,6 +23,7 @@ Profile demo_profile() {
   p.vision.min_contrast_levels = 50;
   p.vision.uniform_object_level = 128;
   p.vision.safety_margin_px = 16;
+  p.plan.clearance_weight_rad = 0.4;
   p.validate();
   return p;
 }

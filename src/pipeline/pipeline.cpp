@@ -182,14 +182,14 @@ Eigen::Vector3d above_floor(Eigen::Vector3d v, double altitude_m, double floor_m
   return v;
 }
 
-// The region the goal is seen in when it is nearer than distance_m and in
-// front; kMaxRegions when it is just behind (within 3 m: where the vehicle
-// came from); -1 otherwise (too far, or outside the view).
+// The region the goal is seen in when it is within range_limit_m and in
+// front; kMaxRegions when it is just behind (where the vehicle came from);
+// -1 otherwise (too far, or outside the view).
 int goal_region(const plan::TrajectoryPlanner& planner, const vision::RegionGrid& grid,
-                const Eigen::Vector3d& goal_body, double distance_m) noexcept {
+                const Eigen::Vector3d& goal_body, double range_limit_m) noexcept {
   const double range_m = goal_body.norm();
-  if (range_m > distance_m) return -1;
-  if (goal_body.x() <= 0.3) return range_m < 3.0 ? vision::kMaxRegions : -1;
+  if (range_m > range_limit_m) return -1;
+  if (goal_body.x() <= 0.3) return vision::kMaxRegions;
   const Eigen::Vector2d px = planner.camera().project(goal_body);
   for (int i = 0; i < grid.region_count(); ++i) {
     const vision::PixelRect& r = grid.region(i).rect;
@@ -211,6 +211,7 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   bool blocked = false;
   bool approaching = false;
   std::int64_t blocked_since_pts_ns = 0;
+  vision::Occupancy usable;
   stage_loop(s, s.to_plan, nullptr, [&](FrameSlot& slot, SlotIndex idx) {
     const int w = slot.gray.width_px();
     const int h = slot.gray.height_px();
@@ -223,9 +224,23 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
       altitude_m = v.p_world_m.z();
       planner.set_goal_direction(goal_body);
     }
+    // Flying to a goal, a region whose vector would take the vehicle below the
+    // floor is not usable: levelled off, its direction would be one the
+    // camera did not check. (The frame record keeps what vision saw.)
+    const vision::Occupancy* occupancy = &slot.occupancy;
+    if (aim) {
+      usable = slot.occupancy;
+      for (int i = 0; i < usable.region_count; ++i) {
+        if (usable.is_free(i) && altitude_m + planner.target_m(i).z() < pipe.min_altitude_m) {
+          usable.free[static_cast<std::size_t>(i)] = false;
+          --usable.free_count;
+        }
+      }
+      occupancy = &usable;
+    }
     const plan::Plan choice =
-        planner.plan(slot.occupancy, Eigen::Vector3d::Zero(), s.config.forced_region, policy.current_index());
-    const ReplanPolicy::Decision d = policy.update(slot.occupancy, choice.selected_index, slot.pts_ns);
+        planner.plan(*occupancy, Eigen::Vector3d::Zero(), s.config.forced_region, policy.current_index());
+    const ReplanPolicy::Decision d = policy.update(*occupancy, choice.selected_index, slot.pts_ns);
 
     PlanMessage msg;
     msg.seq = slot.seq;
@@ -235,9 +250,9 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     // Final approach: the goal is nearer than the planning distance and the
     // region it is seen in is free (or it is just behind, where the vehicle
     // has come from): fly straight to it instead of to a region centre.
-    const int goal_index = aim ? goal_region(planner, cache.grid(w, h), goal_body, pp.distance_m) : -1;
+    const int goal_index = aim ? goal_region(planner, cache.grid(w, h), goal_body, pipe.final_approach_m) : -1;
     const bool final_approach =
-        goal_index >= 0 && (goal_index >= vision::kMaxRegions || slot.occupancy.is_free(goal_index));
+        goal_index >= 0 && (goal_index >= vision::kMaxRegions || occupancy->is_free(goal_index));
     if (final_approach) {
       msg.flown_region = goal_index < vision::kMaxRegions ? goal_index + 1 : msg.flown_region;
       if (msg.flown_region <= 0) msg.flown_region = 1;
@@ -251,7 +266,6 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
       Eigen::Vector3d vector_m = planner.target_m(d.flown_index);
       // A goal nearer than the planning distance: stop at its depth rather than fly past it.
       if (aim && goal_body.x() < vector_m.x()) vector_m *= std::max(goal_body.x(), 0.5) / vector_m.x();
-      if (aim) vector_m = above_floor(vector_m, altitude_m, pipe.min_altitude_m);
       msg.plan = plan::ReferencePlan::from_vector(vector_m, pp.waypoint_count, pp.hold_s, d.flown_index + 1);
       blocked = false;
     } else {

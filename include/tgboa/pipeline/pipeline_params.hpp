@@ -44,6 +44,7 @@ struct PipelineParams {
   double escape_climb_m = 1.5;
   double escape_backoff_m = 1.0;
   double min_altitude_m = 0.5;
+  double final_approach_m = 4.0;
   double failsafe_timeout_ms = 1000.0;
   FailsafeAction failsafe = FailsafeAction::kHold;
   double land_speed_m_s = 0.5;
@@ -78,8 +79,10 @@ struct PipelineParams {
     v.real("escape_backoff_m", escape_backoff_m, {0.0, 100.0}, "m",
            "Distance backed off (against the camera axis) during an escape climb, so the view widens");
     v.real("min_altitude_m", min_altitude_m, {-1e6, 1e6}, "m",
-           "Flying to a goal (tgboa demo): vectors are levelled off so as not to go below this altitude; the camera "
-           "does not see the ground");
+           "Flying to a goal (tgboa demo): regions whose vector would end below this altitude are not flown (the "
+           "camera does not see the ground)");
+    v.real("final_approach_m", final_approach_m, {0.0, 1000.0}, "m",
+           "Flying to a goal: this near, and with the region it is seen in free (or just behind), fly straight to it");
     v.real("failsafe_timeout_ms", failsafe_timeout_ms, {1.0, 3.6e6}, "ms",
            "Live: no plan for this long (counted from the last plan, so after stale_timeout_ms) -> failsafe");
     v.choice("failsafe", failsafe, kFailsafeChoices,
