@@ -127,6 +127,8 @@ void YamlParamReader::text(std::string_view key, std::string& value, std::string
 
 void YamlParamReader::finish() const {
   for (auto it = node_.begin(); it != node_.end(); ++it) {
+    // A complex key ("? [a, b]: 1") has no name; as<std::string>() would throw yaml-cpp's own exception.
+    if (!it->first.IsScalar()) throw ConfigError(prefix_, "keys must be plain names, not lists or maps");
     const std::string key = it->first.as<std::string>();
     if (seen_.find(key) == seen_.end()) throw ConfigError(join_key(prefix_, key), "unknown key");
   }
