@@ -10,36 +10,37 @@ VideoFrameSource::VideoFrameSource(ingest::VideoSource source, bool live, int lo
     : source_(std::move(source)), live_(live), loops_(std::max(1, loops)) {}
 
 pipeline::SourceEnd VideoFrameSource::run(pipeline::FrameSink& sink) {
+  if (stopped_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
+  // A file's loops play within one run (VideoSource seeks back to the start);
+  // the stream time goes on increasing across them: a PTS that does not
+  // increase starts the next loop, one frame after the last.
+  source_.set_loops(loops_);
   std::int64_t pts_offset_ns = 0;
-  std::int64_t last_pts_ns = 0;
+  std::int64_t last_out_ns = -1;
+  std::int64_t prev_pts = -1;
   std::int64_t frame_step_ns = 0;
   bool sink_stopped = false;
-  for (int loop = 0; loop < loops_; ++loop) {
-    if (stopped_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
-    std::int64_t prev_pts = -1;
-    const ingest::Status st = source_.run([&](const ingest::DecodedFrame& d) {
-      if (sink_stopped) return;
-      pipeline::SourceFrame f;
-      f.y = d.y;
-      const std::int64_t pts = d.pts_ns >= 0 ? d.pts_ns : last_pts_ns - pts_offset_ns + frame_step_ns;
-      if (prev_pts >= 0 && pts > prev_pts) frame_step_ns = pts - prev_pts;
-      prev_pts = pts;
-      f.pts_ns = pts + pts_offset_ns;
-      last_pts_ns = f.pts_ns;
-      f.arrival_ns = d.arrival_ns;
-      f.has_capture_time = d.has_capture_time;
-      f.capture_unix_ns = d.has_capture_time ? ingest::ntp_to_unix_ns(d.capture_ntp_ns) : 0;
-      frames_.fetch_add(1, std::memory_order_relaxed);
-      if (!sink.on_frame(f)) {
-        sink_stopped = true;
-        source_.stop();
-      }
-    });
-    if (!st.ok) return {false, false, st.message};
-    if (!st.eos || sink_stopped) return {true, false, sink_stopped ? "stopped by the pipeline" : "stopped"};
-    // The next loop continues one frame after the last PTS.
-    pts_offset_ns = last_pts_ns + frame_step_ns;
-  }
+  const ingest::Status st = source_.run([&](const ingest::DecodedFrame& d) {
+    if (sink_stopped) return;
+    pipeline::SourceFrame f;
+    f.y = d.y;
+    std::int64_t pts = d.pts_ns >= 0 ? d.pts_ns : (prev_pts >= 0 ? prev_pts + frame_step_ns : 0);
+    if (prev_pts >= 0 && pts > prev_pts) frame_step_ns = pts - prev_pts;
+    if (prev_pts >= 0 && pts <= prev_pts && loops_ > 1) pts_offset_ns = last_out_ns + frame_step_ns - pts;
+    prev_pts = pts;
+    f.pts_ns = pts + pts_offset_ns;
+    last_out_ns = f.pts_ns;
+    f.arrival_ns = d.arrival_ns;
+    f.has_capture_time = d.has_capture_time;
+    f.capture_unix_ns = d.has_capture_time ? ingest::ntp_to_unix_ns(d.capture_ntp_ns) : 0;
+    frames_.fetch_add(1, std::memory_order_relaxed);
+    if (!sink.on_frame(f)) {
+      sink_stopped = true;
+      source_.stop();
+    }
+  });
+  if (!st.ok) return {false, false, st.message};
+  if (!st.eos || sink_stopped) return {true, false, sink_stopped ? "stopped by the pipeline" : "stopped"};
   return {true, true, "end of stream"};
 }
 

@@ -38,6 +38,7 @@ std::string codec_name(Codec codec) { return codec == Codec::kH264 ? "h264" : "j
 
 struct VideoSource::Impl {
   enum class Kind { kRtp, kFile, kTestPattern };
+  int loops = 1;  // files: plays per run() (seek back at the end)
 
   Kind kind = Kind::kRtp;
   IngestParams params;
@@ -496,6 +497,7 @@ Status VideoSource::run(FrameCallback on_frame) {
   }
 
   auto* sink = GST_APP_SINK(s.appsink);
+  int loops_done = 0;
   const GstClockTime timeout = static_cast<GstClockTime>(s.params.pull_timeout_ms) * GST_MSECOND;
   const bool want_capture_time = s.kind == Impl::Kind::kRtp && s.params.ntp_capture_time;
   std::uint64_t seq = 0;
@@ -551,11 +553,20 @@ Status VideoSource::run(FrameCallback on_frame) {
     }
     const std::string error = s.handle_bus();
     if (!error.empty()) return Status::error("ingest " + s.description + ": " + error);
-    if (sample == nullptr && gst_app_sink_is_eos(sink)) return Status::end_of_stream();
+    if (sample == nullptr && gst_app_sink_is_eos(sink)) {
+      if (s.kind != Impl::Kind::kFile || ++loops_done >= s.loops) return Status::end_of_stream();
+      // The next loop: a flushing seek to the start clears the appsink's EOS.
+      const auto flags = static_cast<GstSeekFlags>(GST_SEEK_FLAG_FLUSH | GST_SEEK_FLAG_ACCURATE);
+      if (gst_element_seek_simple(s.pipeline, GST_FORMAT_TIME, flags, 0) == FALSE) {
+        return Status::error("ingest " + s.description + ": cannot seek back to the start for the next loop");
+      }
+    }
   }
 }
 
 void VideoSource::stop() noexcept { impl_->stop_requested.store(true); }
+
+void VideoSource::set_loops(int n) noexcept { impl_->loops = n < 1 ? 1 : n; }
 
 VideoSource::Stats VideoSource::stats() const {
   const Impl& s = *impl_;

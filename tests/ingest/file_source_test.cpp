@@ -103,6 +103,24 @@ TEST_F(RecordedFile, RunTwiceOnOneSourceReplaysFromTheStart) {
   EXPECT_EQ(first, second);
 }
 
+TEST_F(RecordedFile, LoopsPlayWithinOneRunBySeekingBackToTheStart) {
+  HardDeadline deadline(30s, "loops");
+  VideoSource source = VideoSource::open_file(path_, false, IngestParams{});
+  source.set_loops(3);
+  std::vector<std::int64_t> pts;
+  std::vector<double> means;
+  const Status st = source.run([&](const DecodedFrame& f) {
+    pts.push_back(f.pts_ns);
+    means.push_back(testing::mean_of(f.y, 0, 0, f.y.width_px, f.y.height_px));
+  });
+  ASSERT_TRUE(st.ok && st.eos) << st.message;
+  ASSERT_EQ(pts.size(), static_cast<std::size_t>(3 * kFrames));
+  for (std::size_t i = 0; i < static_cast<std::size_t>(kFrames); ++i) {
+    EXPECT_EQ(pts[i + kFrames], pts[i]);  // every loop is the file from its start
+    EXPECT_EQ(means[i + 2 * kFrames], means[i]);
+  }
+}
+
 TEST_F(RecordedFile, RealtimeReplayTakesAboutTheFileDuration) {
   HardDeadline deadline(30s, "realtime replay");
   const Replay r = replay(path_, true);

@@ -58,7 +58,13 @@ class VideoSource {
   // during the call. Each run() starts the pipeline afresh (a file from its
   // start, seq from 0) and stops it (socket closed) before returning.
   // Exceptions thrown by the callback propagate after the pipeline is stopped.
+  // A file with set_loops(n) plays n times within one run(): at its end it
+  // is seeked back to the start (flushing), so the decoder and the pipeline
+  // are built once, however long a soak runs; PTS start again at each loop.
   Status run(FrameCallback on_frame);
+
+  // Files only (ignored otherwise): play n >= 1 times per run(). Not while running.
+  void set_loops(int n) noexcept;
 
   // Asks run() to return; it does within about pull_timeout_ms plus the
   // current callback. Sticky until the next run() starts. Any thread.
