@@ -90,6 +90,8 @@ struct VideoSource::Impl {
   guint32 ssrc = 0;
   guint32 candidate_ssrc = 0;
   int candidate_packets = 0;
+  std::int64_t locked_seen_ns = 0;       // last packet of the locked SSRC
+  int locked_since_candidate = 0;        // packets of the locked SSRC since the candidate appeared
 
   // Ingest thread only.
   GstCaps* current_caps = nullptr;  // owned ref
@@ -163,11 +165,14 @@ struct VideoSource::Impl {
   // SSRC, so stray or forged traffic on the port cannot reset the jitter
   // buffer's sequence state. An SSRC becomes the stream's after
   // kSsrcLockPackets consecutive packets (at start, and again when the
-  // sender restarts with a new one); until the first lock every valid packet
-  // passes, so the start of the stream is never dropped. Never allocates,
-  // never throws.
+  // sender restarts with a new one -- but only once the locked SSRC has been
+  // silent for kSsrcSwitchSilenceNs or is outnumbered four to one, so a
+  // second, sparser sender on the port cannot take the stream over); until the first
+  // lock every valid packet passes, so the start of the stream is never
+  // dropped. Never allocates, never throws.
   static GstPadProbeReturn gate_rtp(GstPad* pad, GstPadProbeInfo* info, gpointer user) noexcept {
     constexpr int kSsrcLockPackets = 3;
+    constexpr std::int64_t kSsrcSwitchSilenceNs = 200'000'000;
     auto* self = static_cast<Impl*>(user);
     GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
     GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
@@ -182,8 +187,10 @@ struct VideoSource::Impl {
       self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
       return GST_PAD_PROBE_DROP;
     }
+    const std::int64_t now_ns = monotonic_now_ns();
     if (self->ssrc_locked && packet_ssrc == self->ssrc) {
-      self->candidate_packets = 0;
+      self->locked_seen_ns = now_ns;
+      ++self->locked_since_candidate;
       return GST_PAD_PROBE_OK;
     }
     if (packet_ssrc == self->candidate_ssrc && self->candidate_packets > 0) {
@@ -191,8 +198,16 @@ struct VideoSource::Impl {
     } else {
       self->candidate_ssrc = packet_ssrc;
       self->candidate_packets = 1;
+      self->locked_since_candidate = 0;
     }
-    if (self->candidate_packets >= kSsrcLockPackets) {
+    // Follow the candidate when the locked SSRC has gone silent (a restarted
+    // sender), or when it outnumbers the locked one four to one over 64 of
+    // its packets (the stream started after a stray sender was locked).
+    const bool locked_silent = now_ns - self->locked_seen_ns >= kSsrcSwitchSilenceNs;
+    const bool outnumbers =
+        self->candidate_packets >= 64 && self->candidate_packets > 4 * self->locked_since_candidate;
+    const bool take = self->candidate_packets >= kSsrcLockPackets && (!self->ssrc_locked || locked_silent || outnumbers);
+    if (take) {
       if (self->ssrc_locked) {
         // A restarted sender has new random sequence numbers and timestamps:
         // the jitter buffer would take them for a huge gap or for late
@@ -206,7 +221,9 @@ struct VideoSource::Impl {
       }
       self->ssrc_locked = true;
       self->ssrc = packet_ssrc;
+      self->locked_seen_ns = now_ns;
       self->candidate_packets = 0;
+      self->locked_since_candidate = 0;
       return GST_PAD_PROBE_OK;
     }
     if (!self->ssrc_locked) return GST_PAD_PROBE_OK;
@@ -486,6 +503,7 @@ Status VideoSource::run(FrameCallback on_frame) {
       s.info_valid = false;
       s.ssrc_locked = false;  // the streaming thread has stopped: a new run learns the SSRC again
       s.candidate_packets = 0;
+      s.locked_since_candidate = 0;
     }
   } teardown{s};
 

@@ -322,13 +322,13 @@ TEST_F(Faults, AGarbageFloodIsCountedAndAtLeast95PercentOfGoodFramesAreDecided) 
 }
 
 // A second sender (another SSRC, the same payload type) on the port while
-// the drone's camera streams. DISABLED: the RTP gate (src/ingest/
-// video_source.cpp, gate_rtp) follows any SSRC that sends 3 packets in a
-// row, and a second sender's packets fall between the camera's frames, so
-// the gate switches back and forth, flushing each time (measured: 0 of 270
-// frames decided at 100 foreign packets a second). Enable once the gate only
-// follows a new SSRC after the locked one has gone silent.
-TEST_F(Faults, DISABLED_ASecondSenderOnThePortDoesNotTakeOverTheStream) {
+// the drone's camera streams. The RTP gate (src/ingest/video_source.cpp,
+// gate_rtp) follows a new SSRC only once the locked one has been silent for
+// 200 ms or is outnumbered four to one (before that fix: 0 of 270 frames
+// decided at 100 foreign packets/s). The stray sender starts first and holds
+// the lock until the camera's packets outnumber it, and the switch waits for
+// the next key frame (30 frames): measured 240 of 270 decided, hence 85%.
+TEST_F(Faults, ASecondSenderOnThePortDoesNotTakeOverTheStream) {
   HardDeadline deadline(std::chrono::seconds(60), "second sender test");
   testing::GarbageMix mix;
   mix.weights = {0, 0, 0, 1, 0};
@@ -339,7 +339,7 @@ TEST_F(Faults, DISABLED_ASecondSenderOnThePortDoesNotTakeOverTheStream) {
   const pipeline::RunResult& r = f.live.result;
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(r.source_stats.invalid_packets, 0u);
-  EXPECT_GE(f.check.records, required_frames(kFrames, 0.95)) << "received " << r.frames_in;
+  EXPECT_GE(f.check.records, required_frames(kFrames, 0.85)) << "received " << r.frames_in;
   EXPECT_EQ(f.check.right, f.check.records) << f.check.first_wrong;
 }
 
