@@ -83,6 +83,7 @@ int run_and_report(const pipeline::PipelineConfig& config, pipeline::FrameSource
   if (!o.summary.empty()) {
     std::ofstream out(o.summary);
     out << pipeline::summary_json(result).dump(2) << "\n";
+    out.close();  // a full disk shows up at the flush
     if (!out) {
       std::fprintf(stderr, "tgboa: %s: cannot write the summary\n", o.summary.c_str());
       return kExitFailure;

@@ -98,6 +98,7 @@ struct Shared {
   std::atomic<std::uint64_t> dropped_no_slot{0};
   std::atomic<std::uint64_t> frames_planned{0};
   std::atomic<std::uint64_t> resized{0};
+  std::atomic<std::uint64_t> rejected{0};
 
   auto keep_waiting() const {
     return [this] { return !abort.load(std::memory_order_relaxed); };
@@ -110,6 +111,13 @@ class IngestSink final : public FrameSink {
   IngestSink(Shared& s, bool live) : s_(s), live_(live) {}
 
   bool on_frame(const SourceFrame& f) noexcept override {
+    // A frame with fewer pixels than grid cells has no regions (RegionGrid
+    // would throw in a stage thread): counted and skipped, the stream goes on.
+    if (f.y.empty() || f.y.width_px < s_.config.vision.grid_cols || f.y.height_px < s_.config.vision.grid_rows ||
+        f.y.stride_bytes < f.y.width_px) {
+      s_.rejected.fetch_add(1, std::memory_order_relaxed);
+      return !s_.abort.load(std::memory_order_relaxed);
+    }
     const std::uint64_t seq = s_.frames_in.fetch_add(1, std::memory_order_relaxed);
     SlotIndex idx = 0;
     if (live_) {
@@ -524,6 +532,7 @@ RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
   result.dropped_no_slot = s.dropped_no_slot.load();
   result.frames_planned = s.frames_planned.load();
   result.resized_buffers = s.resized.load();
+  result.rejected_frames = s.rejected.load();
   result.to_binarize = {s.to_binarize.pushed(), s.to_binarize.dropped()};
   result.to_label = {s.to_label.pushed(), s.to_label.dropped()};
   result.to_correlate = {s.to_correlate.pushed(), s.to_correlate.dropped()};

@@ -39,6 +39,7 @@ nlohmann::json summary_json(const RunResult& r) {
                  {"dropped_at_appsink", r.source_stats.frames_dropped_at_sink},
                  {"invalid_packets", r.source_stats.invalid_packets},
                  {"resized_buffers", r.resized_buffers},
+                 {"rejected_too_small", r.rejected_frames},
                  {"fps", span_s > 0 && t.frames > 1 ? static_cast<double>(t.frames - 1) / span_s : 0.0}};
   j["links"] = {{"ingest_to_binarize", link_json(r.to_binarize)},
                 {"binarize_to_label", link_json(r.to_label)},

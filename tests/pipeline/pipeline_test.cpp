@@ -147,6 +147,18 @@ TEST_F(PipelineTest, StopMidStreamEndsCleanlyWithCompleteJsonl) {
   EXPECT_EQ(read_jsonl(dir_ + "/frames.jsonl").size(), r.frames_planned);  // every line parses
 }
 
+TEST_F(PipelineTest, FramesSmallerThanTheGridAreCountedAndSkipped) {
+  // 2x2 px cannot hold a 4x4 grid; a live stream must skip it, not die.
+  std::vector<cv::Mat> frames = layout_frames();
+  frames.insert(frames.begin() + 1, cv::Mat(2, 2, CV_8UC1, cv::Scalar(200)));
+  MemoryFrameSource source(frames, 50, 500.0, /*live=*/false);
+  const RunResult r = run_pipeline(test_config(dir_, /*lock_step=*/true), source);
+  EXPECT_EQ(r.rejected_frames, 10u);  // every fifth frame
+  EXPECT_EQ(r.frames_in, 40u);
+  EXPECT_EQ(r.frames_planned, 40u);
+  EXPECT_TRUE(r.source_end.ok);
+}
+
 TEST_F(PipelineTest, UnwritableOutputFailsBeforeStarting) {
   PipelineConfig c = test_config(dir_, true);
   c.telemetry.jsonl_path = "/nonexistent/dir/frames.jsonl";

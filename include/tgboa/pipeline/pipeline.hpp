@@ -93,7 +93,8 @@ struct RunResult {
   std::uint64_t frames_in = 0;          // delivered by the source
   std::uint64_t dropped_no_slot = 0;    // live: pipeline behind, frame dropped at ingest
   std::uint64_t frames_planned = 0;     // reached the controller's mailbox
-  std::uint64_t resized_buffers = 0;    // frames larger than the reserved size (one allocation each)
+  std::uint64_t resized_buffers = 0;
+  std::uint64_t rejected_frames = 0;    // smaller than the region grid (or empty): skipped at ingest, not in frames_in    // frames larger than the reserved size (one allocation each)
   LinkCounters to_binarize, to_label, to_correlate, to_plan, mailbox;
   TelemetryAggregates telemetry;
   ControlStats control;
