@@ -218,7 +218,12 @@ TEST_F(Faults, LossJitterAndDuplicationKeepThePipelineRunningAndAreReported) {
   faults.jitter_ms = 20;
   faults.duplicate = 0.02;
   faults.seed = 42;
-  const LinkRun l = run_link(dir_, "loss 5% jitter 20 ms dup 2%", faults, loopback_params(), 10);
+  // A jitter buffer longer than the jitter (as a user on such a link sets
+  // it): with the default 5 ms, the reordering alone makes nearly every
+  // frame late, and 0 of 270 decoded in one CI run.
+  ingest::IngestParams in = loopback_params();
+  in.jitter_latency_ms = 40;
+  const LinkRun l = run_link(dir_, "loss 5% jitter 20 ms dup 2%, jitter buffer 40 ms", faults, in, 10);
   const pipeline::RunResult& r = l.live.result;
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(l.relay.dropped, 0u);
