@@ -465,7 +465,9 @@ TEST_F(Faults, AFullTelemetryDiskIsReportedAndTheFlightGoesOn) {
   const double steps_full = full["control"]["steps"].get<double>();
   std::printf("[/dev/full] control steps %.0f (files: %.0f), overruns %llu (files: %llu)\n", steps_full, steps_ok,
               full["control"]["overruns"].get<unsigned long long>(), ok["control"]["overruns"].get<unsigned long long>());
-  EXPECT_GT(steps_full, 0.9 * steps_ok);
+  // Under TSan the two instrumented processes' step counts scatter by 20 %
+  // (measured 3613 vs 4468 with 0.35 s wake-up stalls): throughput only.
+  EXPECT_GT(steps_full, (kUnderTsan ? 0.6 : 0.9) * steps_ok);
   // And both fly at 1 kHz for the run's wall time (catch-up steps included).
   for (const auto* j : {&ok, &full}) {
     EXPECT_GT((*j)["control"]["steps"].get<double>(), 0.6 * 1000.0 * (*j)["wall_s"].get<double>()) << (*j)["control"].dump();
