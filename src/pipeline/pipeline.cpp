@@ -47,8 +47,10 @@ class GridCache {
       : vision_(vision), plan_(plan), camera_(camera) {}
   const vision::RegionGrid& grid(int width_px, int height_px) {
     if (!grid_ || grid_->width_px() != width_px || grid_->height_px() != height_px) {
+      // Built aside first, so a rejected size leaves the cache as it was.
+      auto grid = std::make_unique<vision::RegionGrid>(width_px, height_px, vision_.grid_rows, vision_.grid_cols);
       planner_.reset();
-      grid_ = std::make_unique<vision::RegionGrid>(width_px, height_px, vision_.grid_rows, vision_.grid_cols);
+      grid_ = std::move(grid);
     }
     return *grid_;
   }

@@ -20,9 +20,14 @@ FrameAnalyzer::FrameAnalyzer(const vision::VisionParams& vision, const CameraPar
 
 void FrameAnalyzer::prepare(int width_px, int height_px) {
   if (grid_ && grid_->width_px() == width_px && grid_->height_px() == height_px) return;
-  planner_.reset();
-  grid_ = std::make_unique<vision::RegionGrid>(width_px, height_px, vision_params_.grid_rows, vision_params_.grid_cols);
-  planner_ = std::make_unique<TrajectoryPlanner>(plan_params_, camera_params_, *grid_);
+  // Built aside first: a size the grid rejects (std::invalid_argument)
+  // leaves the analyzer as it was, usable for the previous size (fuzzing
+  // found the planner reset before the throw, then called through null).
+  auto grid = std::make_unique<vision::RegionGrid>(width_px, height_px, vision_params_.grid_rows,
+                                                   vision_params_.grid_cols);
+  auto planner = std::make_unique<TrajectoryPlanner>(plan_params_, camera_params_, *grid);
+  planner_ = std::move(planner);  // the old planner refers to the old grid: replace it first
+  grid_ = std::move(grid);
   mask_.reserve(width_px, height_px);
   labeller_.reserve(width_px, height_px);
   correlator_.reserve(width_px, height_px);
