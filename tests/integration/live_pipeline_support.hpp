@@ -69,18 +69,18 @@ inline std::int64_t stamped_index(const nlohmann::json& j, std::int64_t base_uni
 // Streams frames [first, first + count) of `scene` through `sender` at 90 fps
 // (paced from now), frame i stamped base + i ms. Returns the frames pushed.
 inline int stream_layouts(ingest::RtpSender& sender, scene::ObstacleScene& scene, int first, int count,
-                          std::int64_t base_unix_ns) {
+                          std::int64_t base_unix_ns, std::int64_t period_ns = 11'111'111) {
   cv::Mat f;
   auto next = std::chrono::steady_clock::now();
   int pushed = 0;
   for (int i = first; i < first + count; ++i) {
     scene.render(static_cast<std::uint64_t>(i), f);
-    if (!sender.push({f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)}, (i - first) * 11'111'111LL,
+    if (!sender.push({f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)}, (i - first) * period_ns,
                      ingest::unix_to_ntp_ns(base_unix_ns + i * 1'000'000LL))) {
       break;
     }
     ++pushed;
-    next += std::chrono::nanoseconds(11'111'111);
+    next += std::chrono::nanoseconds(period_ns);
     std::this_thread::sleep_until(next);
   }
   return pushed;

@@ -21,7 +21,8 @@
 #include <vector>
 
 extern "C" const char* __tsan_default_options() {
-  return "suppressions=" TGBOA_SOURCE_DIR "/tests/support/tsan.supp";
+  // ignore_noninstrumented_modules: see tests/support/tsan.supp.
+  return "suppressions=" TGBOA_SOURCE_DIR "/tests/support/tsan.supp ignore_noninstrumented_modules=1";
 }
 
 namespace {
