@@ -165,6 +165,95 @@ void BM_Correlate(benchmark::State& state) {
 }
 BENCHMARK(BM_Correlate)->Apply(set_size_args);
 
+// Binary masks for the safety-margin benchmarks: the seeded object frames
+// (Otsu, as the chain binarizes them) or 1-px vertical stripes, the worst case
+// for runs (W / 2 per row) that fuzzing found stalling the margin dilation.
+std::vector<cv::Mat> margin_masks(int width, int height, bool stripes) {
+  std::vector<cv::Mat> masks;
+  if (stripes) {
+    cv::Mat m = cv::Mat::zeros(height, width, CV_8UC1);
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; x += 2) m.at<std::uint8_t>(y, x) = 255;
+    }
+    masks.push_back(m);
+    return masks;
+  }
+  for (const auto& g : frames(width, height).gray) {
+    cv::Mat m;
+    cv::threshold(g, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+    masks.push_back(m);
+  }
+  return masks;
+}
+
+// Per-region pixel counts of the mask dilated by a (2m+1)^2 square (OpenCV).
+std::vector<std::int64_t> dilated_region_counts(const cv::Mat& mask, int margin_px, const vision::RegionGrid& grid) {
+  cv::Mat dilated;
+  const int k = 2 * margin_px + 1;
+  cv::dilate(mask, dilated, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)), cv::Point(-1, -1), 1,
+             cv::BORDER_CONSTANT, cv::Scalar(0));
+  std::vector<std::int64_t> counts(static_cast<std::size_t>(grid.region_count()));
+  for (int i = 0; i < grid.region_count(); ++i) {
+    const auto& r = grid.region(i).rect;
+    counts[static_cast<std::size_t>(i)] = cv::countNonZero(dilated(cv::Rect(r.x_px, r.y_px, r.width_px, r.height_px)));
+  }
+  return counts;
+}
+
+// The correlator with a safety margin: args width, height, margin_px,
+// stripes (0: the seeded object frames, 1: 1-px vertical stripes).
+void BM_CorrelateMargin(benchmark::State& state) {
+  const int width = static_cast<int>(state.range(0));
+  const int height = static_cast<int>(state.range(1));
+  const auto masks = margin_masks(width, height, state.range(3) != 0);
+  vision::VisionParams params;
+  params.safety_margin_px = static_cast<int>(state.range(2));
+  const vision::RegionGrid grid(width, height, params.grid_rows, params.grid_cols);
+  vision::ComponentLabeller labeller(width, height);
+  vision::RegionCorrelator correlator(params);
+  correlator.reserve(width, height);
+  std::vector<std::vector<vision::Run>> runs;
+  std::vector<std::vector<std::int32_t>> offsets;
+  std::vector<std::vector<vision::ObjectStats>> objects;
+  vision::Occupancy occ;
+  for (const auto& m : masks) {
+    const vision::ComponentSet cs = labeller.process(view_of(m));
+    runs.emplace_back(cs.runs.begin(), cs.runs.end());
+    offsets.emplace_back(cs.row_offsets.begin(), cs.row_offsets.end());
+    objects.emplace_back(cs.objects.begin(), cs.objects.end());
+    correlator.process(cs, grid, occ);
+    const auto expected = dilated_region_counts(m, params.safety_margin_px, grid);
+    for (std::size_t i = 0; i < expected.size(); ++i) {
+      if (occ.overlap_px[i] != expected[i]) {
+        state.SkipWithError("dilated region overlap differs from OpenCV's dilate");
+        return;
+      }
+    }
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    const std::size_t k = i++ % masks.size();
+    const vision::ComponentSet cs{runs[k], offsets[k], objects[k], width, height};
+    correlator.process(cs, grid, occ);
+    benchmark::DoNotOptimize(occ.free_count);
+  }
+  const bool allocated = allocs.count() != 0;
+  report(state, allocs);
+  if (allocated) state.SkipWithError("the correlator allocated in steady state");
+}
+BENCHMARK(BM_CorrelateMargin)
+    ->ArgNames({"w", "h", "margin", "stripes"})
+    ->Args({640, 480, 4, 0})
+    ->Args({640, 480, 16, 0})
+    ->Args({1280, 720, 16, 0})
+    ->Args({640, 480, 64, 0})
+    ->Args({640, 480, 16, 1})
+    ->Args({640, 480, 64, 1})
+    ->Args({640, 480, 256, 1})
+    ->Args({2031, 113, 256, 1})
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_Plan(benchmark::State& state) {
   const vision::RegionGrid grid(640, 480, 4, 4);
   plan::TrajectoryPlanner planner(plan::PlanParams{}, plan::CameraParams{}, grid);

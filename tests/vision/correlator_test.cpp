@@ -1,6 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
+#include <random>
+#include <string>
+#include <vector>
 
 #include "support/synthetic_frames.hpp"
 #include "tgboa/vision/components.hpp"
@@ -112,6 +117,188 @@ TEST(RegionCorrelator, ToleranceAllowsAFewPixels) {
   EXPECT_TRUE(correlate(mask, p, g).is_free(0));
   p.overlap_tolerance_px = 24;
   EXPECT_FALSE(correlate(mask, p, g).is_free(0));
+}
+
+// Brute force, independent of the run-based code and of cv::dilate: the kept
+// objects' pixels (8-connected components of at least min_object_area_px,
+// from OpenCV), dilated by a (2m+1)^2 square clipped to the image with plain
+// separable loops (a pixel is covered iff some kept pixel lies within m in
+// both x and y), counted per region through the grid's cell map.
+struct BruteForce {
+  std::vector<std::int64_t> overlap_px;
+  int kept_objects = 0;
+};
+
+BruteForce brute_force(const cv::Mat& mask, const VisionParams& p, const RegionGrid& g) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  BruteForce out;
+  std::vector<bool> keep(static_cast<std::size_t>(n), false);
+  for (int l = 1; l < n; ++l) {
+    keep[static_cast<std::size_t>(l)] = stats.at<int>(l, cv::CC_STAT_AREA) >= p.min_object_area_px;
+    out.kept_objects += keep[static_cast<std::size_t>(l)] ? 1 : 0;
+  }
+  const int w = mask.cols, h = mask.rows, m = p.safety_margin_px;
+  auto at = [w](std::vector<std::uint8_t>& v, int x, int y) -> std::uint8_t& {
+    return v[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)];
+  };
+  std::vector<std::uint8_t> kept(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) at(kept, x, y) = keep[static_cast<std::size_t>(labels.at<int>(y, x))] ? 1 : 0;
+  }
+  std::vector<std::uint8_t> wide(kept.size(), 0), covered(kept.size(), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      for (int xx = std::max(0, x - m); xx <= std::min(w - 1, x + m) && at(wide, x, y) == 0; ++xx) {
+        at(wide, x, y) = at(kept, xx, y);
+      }
+    }
+  }
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      for (int yy = std::max(0, y - m); yy <= std::min(h - 1, y + m) && at(covered, x, y) == 0; ++yy) {
+        at(covered, x, y) = at(wide, x, yy);
+      }
+    }
+  }
+  out.overlap_px.assign(static_cast<std::size_t>(g.region_count()), 0);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (at(covered, x, y) != 0) ++out.overlap_px[static_cast<std::size_t>(g.cell_region(g.row_of_y(y), g.col_of_x(x)))];
+    }
+  }
+  return out;
+}
+
+// Seeded random binary masks of several kinds (integer arithmetic on
+// mt19937's output only, so the frames are the same with every library).
+cv::Mat random_mask(int w, int h, std::mt19937& rng) {
+  cv::Mat mask = cv::Mat::zeros(h, w, CV_8UC1);
+  const std::uint32_t kind = rng() % 5;
+  if (kind == 0 || kind == 1) {  // sparse or dense salt
+    const std::uint32_t per_mille = kind == 0 ? 1 + rng() % 60 : 300 + rng() % 500;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) mask.at<std::uint8_t>(y, x) = rng() % 1000 < per_mille ? 255 : 0;
+    }
+  } else if (kind == 2) {  // rectangles and ellipses of random size
+    const int objects = 1 + static_cast<int>(rng() % 6);
+    for (int i = 0; i < objects; ++i) {
+      const cv::Point c(static_cast<int>(rng() % static_cast<std::uint32_t>(w)),
+                        static_cast<int>(rng() % static_cast<std::uint32_t>(h)));
+      const cv::Size axes(1 + static_cast<int>(rng() % static_cast<std::uint32_t>(std::max(1, w / 3))),
+                          1 + static_cast<int>(rng() % static_cast<std::uint32_t>(std::max(1, h / 3))));
+      if (rng() % 2 == 0) {
+        cv::rectangle(mask, cv::Rect(c - cv::Point(axes.width, axes.height), axes), cv::Scalar(255), cv::FILLED);
+      } else {
+        cv::ellipse(mask, c, axes, static_cast<double>(rng() % 180), 0.0, 360.0, cv::Scalar(255), cv::FILLED);
+      }
+    }
+  } else if (kind == 3) {  // 1-px stripes (vertical, horizontal) or a checkerboard: many runs
+    const std::uint32_t pattern = rng() % 3;
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        const bool on = pattern == 0 ? x % 2 == 0 : pattern == 1 ? y % 2 == 0 : (x + y) % 2 == 0;
+        mask.at<std::uint8_t>(y, x) = on ? 255 : 0;
+      }
+    }
+  } else {  // a few isolated pixels and short runs near the borders
+    const int count = 1 + static_cast<int>(rng() % 8);
+    for (int i = 0; i < count; ++i) {
+      const int x = rng() % 2 == 0 ? static_cast<int>(rng() % static_cast<std::uint32_t>(w))
+                                   : (rng() % 2 == 0 ? 0 : w - 1);
+      const int y = static_cast<int>(rng() % static_cast<std::uint32_t>(h));
+      const int len = 1 + static_cast<int>(rng() % 4);
+      for (int k = 0; k < len && x + k < w; ++k) mask.at<std::uint8_t>(y, x + k) = 255;
+    }
+  }
+  return mask;
+}
+
+// GIVEN one correlator per parameter set, reused over many seeded frames of
+// different sizes (down to 1-px cells) and kinds, with margins from 0 to
+// larger than the frame and area filters that drop some objects,
+// WHEN it correlates each frame,
+// THEN every region's overlap, the free flags, free_count and kept_objects
+// equal the brute-force dilation's.
+TEST(RegionCorrelator, EqualsBruteForceDilationOnRandomFrames) {
+  std::mt19937 rng(20261214u);
+  constexpr int kMaxSide = 70;
+  int compared = 0;
+  for (int params_set = 0; params_set < 60; ++params_set) {
+    VisionParams p;
+    p.grid_rows = 3 + static_cast<int>(rng() % 4);
+    p.grid_cols = 3 + static_cast<int>(rng() % 4);
+    static constexpr int kMargins[] = {0, 1, 2, 3, 5, 8, 13, 34, 69, 70, 71, 140, 256};
+    p.safety_margin_px = kMargins[params_set % static_cast<int>(std::size(kMargins))];
+    static constexpr int kAreas[] = {0, 1, 2, 3, 7, 40};
+    p.min_object_area_px = kAreas[rng() % std::size(kAreas)];
+    p.overlap_tolerance_px = rng() % 3 == 0 ? static_cast<int>(rng() % 50) : 0;
+    RegionCorrelator correlator(p);
+    correlator.reserve(kMaxSide, kMaxSide);
+    ComponentLabeller labeller(kMaxSide, kMaxSide);
+    for (int frame = 0; frame < 12; ++frame) {
+      const auto side = [&](int cells) {
+        switch (rng() % 4) {
+          case 0: return cells;  // 1-px cells
+          case 1: return cells + static_cast<int>(rng() % 3);
+          default: return cells + static_cast<int>(rng() % static_cast<std::uint32_t>(kMaxSide - cells + 1));
+        }
+      };
+      const int w = side(p.grid_cols);
+      const int h = side(p.grid_rows);
+      const RegionGrid g(w, h, p.grid_rows, p.grid_cols);
+      const cv::Mat mask = random_mask(w, h, rng);
+      const BruteForce expected = brute_force(mask, p, g);
+      Occupancy occ;
+      correlator.process(labeller.process(view_of(mask)), g, occ);
+      const std::string where = "params set " + std::to_string(params_set) + " frame " + std::to_string(frame) + ": " +
+                                std::to_string(w) + "x" + std::to_string(h) + ", margin " +
+                                std::to_string(p.safety_margin_px) + ", min area " +
+                                std::to_string(p.min_object_area_px);
+      ASSERT_EQ(occ.region_count, g.region_count()) << where;
+      ASSERT_EQ(occ.kept_objects, expected.kept_objects) << where;
+      int free_count = 0;
+      for (int i = 0; i < g.region_count(); ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        ASSERT_EQ(occ.overlap_px[k], expected.overlap_px[k]) << where << ", R" << i + 1;
+        const bool free = expected.overlap_px[k] <= p.overlap_tolerance_px;
+        ASSERT_EQ(occ.is_free(i), free) << where << ", R" << i + 1;
+        free_count += free ? 1 : 0;
+      }
+      ASSERT_EQ(occ.free_count, free_count) << where;
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 60 * 12);
+}
+
+// The fuzz input that stalled the margin dilation (2031x113 alternating
+// pixels, margin 256), and full-size noise with a large margin, are exact.
+TEST(RegionCorrelator, LargeMarginOnNoisyFramesEqualsBruteForce) {
+  struct Case {
+    int w, h, margin, min_area;
+  };
+  for (const Case c : {Case{2031, 113, 256, 0}, Case{640, 480, 64, 0}, Case{640, 480, 7, 3}, Case{640, 480, 256, 2}}) {
+    cv::Mat mask = cv::Mat::zeros(c.h, c.w, CV_8UC1);
+    std::mt19937 rng(static_cast<std::uint32_t>(c.w * 7 + c.margin));
+    for (int y = 0; y < c.h; ++y) {
+      for (int x = 0; x < c.w; ++x) {
+        const bool on = c.min_area == 0 ? x % 2 == 0 : rng() % 1000 < 40;
+        mask.at<std::uint8_t>(y, x) = on ? 255 : 0;
+      }
+    }
+    VisionParams p;
+    p.safety_margin_px = c.margin;
+    p.min_object_area_px = c.min_area;
+    const RegionGrid g(c.w, c.h, p.grid_rows, p.grid_cols);
+    const BruteForce expected = brute_force(mask, p, g);
+    const Occupancy occ = correlate(mask, p, g);
+    EXPECT_EQ(occ.kept_objects, expected.kept_objects);
+    for (int i = 0; i < g.region_count(); ++i) {
+      ASSERT_EQ(occ.overlap_px[static_cast<std::size_t>(i)], expected.overlap_px[static_cast<std::size_t>(i)])
+          << c.w << "x" << c.h << " margin " << c.margin << " R" << i + 1;
+    }
+  }
 }
 
 }  // namespace

@@ -5,9 +5,18 @@
 // A <= overlap_tolerance_px (0 by default: the paper's A = 0).
 //
 // Works on the labeller's runs, not on pixels: without a margin each run is
-// split at the cell borders it crosses; with a margin m the runs of rows
-// y-m..y+m are widened by m, merged, and split the same way, which is exactly
-// the pixel count of the mask dilated by a (2m+1) x (2m+1) square.
+// split at the cell borders it crosses. With a margin m the mask is dilated
+// by a (2m+1) x (2m+1) square, clipped to the image, and counted exactly:
+// each row's kept runs are widened by m and merged (the horizontal dilation,
+// one pass, runs are sorted by x), and row y's coverage is the union of those
+// lists over rows y-m..y+m (the vertical dilation). That union is the van
+// Herk / Gil-Werman sliding-window trick on interval lists: rows are cut into
+// blocks of 2m+1, each window is the union of a suffix of one block (unions
+// computed backwards once per block) and a prefix of the next (grown as the
+// window slides), so a row costs three merges of short lists, whatever m.
+// A merged list holds at most (W + 1) / (m + 2) intervals (each is at least
+// m + 1 px long, or the whole row), so the cost is O(runs + H x W / m) and
+// the buffers O(W + m), and the counts equal a pixel-wise dilation's.
 
 #include <array>
 #include <cstdint>
@@ -48,12 +57,33 @@ class RegionCorrelator {
   struct Interval {
     std::int32_t begin, end;
   };
+  struct Span {  // [begin, end) of suffix_unions_
+    std::uint32_t begin = 0, end = 0;
+  };
   void add_interval(const RegionGrid& grid, int cell_row, std::int32_t begin, std::int32_t end,
                     Occupancy& out) const noexcept;
+  // Sizes the margin buffers for rows up to this wide (allocates only if
+  // they are smaller).
+  void reserve_margin_buffers(int width_px);
+  // Kept runs of image row y widened by the margin and merged, into row
+  // slot `slot` of row_lists_; empty for rows outside the image.
+  void dilate_row(const ComponentSet& components, int y, std::size_t slot) noexcept;
+  void process_with_margin(const ComponentSet& components, const RegionGrid& grid, Occupancy& out) noexcept;
 
   VisionParams params_;
   std::vector<std::uint8_t> kept_;
-  std::vector<Interval> scratch_;
+  // Margin buffers (see the file comment), sized by reserve_margin_buffers:
+  // each merged list holds at most list_capacity_ intervals. row_lists_ has
+  // one slot of that size per row of a block of 2m+1 rows (the dilated runs),
+  // suffix_unions_ the block's suffix unions (flat, one span per row), and
+  // prefix_union_ the next block's prefix union (double-buffered).
+  std::size_t list_capacity_ = 0;
+  std::vector<Interval> row_lists_;
+  std::vector<std::uint32_t> row_sizes_;
+  std::vector<Interval> suffix_unions_;
+  std::vector<Span> suffix_spans_;
+  std::vector<Interval> prefix_union_;
+  std::vector<Interval> prefix_next_;
 };
 
 }  // namespace tgboa::vision
