@@ -48,6 +48,7 @@ tgboa_add_test(stream_loss_test SOURCES pipeline/stream_loss_test.cpp LIBS tgboa
                LABELS pipeline)
 tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgboa_pipeline tgboa_alloc_counter
                LABELS pipeline)
+tgboa_add_test(goal_planner_test SOURCES pipeline/goal_planner_test.cpp LIBS tgboa_pipeline LABELS unit)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(simulate_cli_test tgboa)
 tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp

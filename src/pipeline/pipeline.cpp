@@ -6,12 +6,12 @@
 #include <sys/resource.h>
 #include <time.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -20,8 +20,8 @@
 #include "tgboa/flight/closed_loop.hpp"
 #include "tgboa/pipeline/control_loop.hpp"
 #include "tgboa/pipeline/frame_slot.hpp"
+#include "tgboa/pipeline/goal_planner.hpp"
 #include "tgboa/pipeline/plan_message.hpp"
-#include "tgboa/pipeline/replan_policy.hpp"
 #include "tgboa/plan/trajectory_planner.hpp"
 #include "tgboa/vision/otsu.hpp"
 
@@ -177,121 +177,29 @@ void stage_loop(Shared& s, Ring& in, Ring* out, Work&& work) {
   }
 }
 
-// The goal relative to the vehicle, in the level body frame (yaw removed).
-Eigen::Vector3d goal_in_level_body(const Eigen::Vector3d& goal_world_m, const VehicleSnapshot& v) noexcept {
-  const Eigen::Vector3d d = goal_world_m - v.p_world_m;
-  const double c = std::cos(v.euler_rad.z());
-  const double sn = std::sin(v.euler_rad.z());
-  return {c * d.x() + sn * d.y(), -sn * d.x() + c * d.y(), d.z()};
-}
-
-// Closed-loop flight: a vector that would take the vehicle below the floor
-// is levelled off at it (the camera does not see the ground).
-Eigen::Vector3d above_floor(Eigen::Vector3d v, double altitude_m, double floor_m) noexcept {
-  if (altitude_m + v.z() < floor_m) v.z() = floor_m - altitude_m;
-  return v;
-}
-
-// The region the goal is seen in when it is within range_limit_m and in
-// front; kMaxRegions when it is just behind (where the vehicle came from);
-// -1 otherwise (too far, or outside the view).
-int goal_region(const plan::TrajectoryPlanner& planner, const vision::RegionGrid& grid,
-                const Eigen::Vector3d& goal_body, double range_limit_m) noexcept {
-  const double range_m = goal_body.norm();
-  if (range_m > range_limit_m) return -1;
-  if (goal_body.x() <= 0.3) return vision::kMaxRegions;
-  const Eigen::Vector2d px = planner.camera().project(goal_body);
-  for (int i = 0; i < grid.region_count(); ++i) {
-    const vision::PixelRect& r = grid.region(i).rect;
-    if (px.x() >= r.x_px && px.x() < r.x_px + r.width_px && px.y() >= r.y_px && px.y() < r.y_px + r.height_px) {
-      return i;
-    }
-  }
-  return -1;
-}
-
 void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   GridCache cache(s.config.vision, s.config.plan, s.config.camera);
-  const PipelineParams& pipe = s.config.pipeline;
-  ReplanPolicy policy(pipe.replan_confirm_frames, pipe.replan == ReplanMode::kBetter,
-                      static_cast<std::int64_t>(pipe.better_dwell_s * 1e9));
-  const plan::PlanParams& pp = s.config.plan;
+  GoalPlanner goal_planner(s.config.pipeline, s.config.plan, s.config.forced_region, s.config.goal_world_m);
+  // Aiming at the goal needs the vehicle's pose; without feedback the paper's open-loop plan is flown.
   const bool aim = s.config.has_goal && s.config.feedback != nullptr;
-  const auto escape_after_ns = static_cast<std::int64_t>(pipe.escape_after_s * 1e9);
-  bool blocked = false;
-  bool approaching = false;
-  std::int64_t blocked_since_pts_ns = 0;
-  vision::Occupancy usable;
+  std::optional<VehicleSnapshot> vehicle;
   stage_loop(s, s.to_plan, nullptr, [&](FrameSlot& slot, SlotIndex idx) {
     const int w = slot.gray.width_px();
     const int h = slot.gray.height_px();
+    // Both of this frame's size: rebuilt together when the size changes.
     plan::TrajectoryPlanner& planner = cache.planner(w, h);
-    Eigen::Vector3d goal_body = Eigen::Vector3d::Zero();
-    double altitude_m = 0.0;
-    if (aim) {
-      const VehicleSnapshot v = s.config.feedback->latest();
-      goal_body = goal_in_level_body(s.config.goal_world_m, v);
-      altitude_m = v.p_world_m.z();
-      planner.set_goal_direction(goal_body);
-    }
-    // Flying to a goal, a region whose vector would take the vehicle below the
-    // floor is not usable: levelled off, its direction would be one the
-    // camera did not check. (The frame record keeps what vision saw.)
-    const vision::Occupancy* occupancy = &slot.occupancy;
-    if (aim) {
-      usable = slot.occupancy;
-      for (int i = 0; i < usable.region_count; ++i) {
-        if (usable.is_free(i) && altitude_m + planner.target_m(i).z() < pipe.min_altitude_m) {
-          usable.free[static_cast<std::size_t>(i)] = false;
-          --usable.free_count;
-        }
-      }
-      occupancy = &usable;
-    }
-    const plan::Plan choice =
-        planner.plan(*occupancy, Eigen::Vector3d::Zero(), s.config.forced_region, policy.current_index());
-    const ReplanPolicy::Decision d = policy.update(*occupancy, choice.selected_index, slot.pts_ns);
+    const vision::RegionGrid& grid = cache.grid(w, h);
+    if (aim) vehicle = s.config.feedback->latest();
+    const GoalPlanner::Decision d = goal_planner.update(slot.occupancy, planner, grid, vehicle, slot.pts_ns);
 
     PlanMessage msg;
     msg.seq = slot.seq;
     msg.pts_ns = slot.pts_ns;
-    msg.flown_region = d.flown_index + 1;
+    msg.flown_region = d.flown_region;
     msg.switched = d.switched;
-    // Final approach: the goal is nearer than the planning distance and the
-    // region it is seen in is free (or it is just behind, where the vehicle
-    // has come from): fly straight to it instead of to a region centre.
-    const int goal_index = aim ? goal_region(planner, cache.grid(w, h), goal_body, pipe.final_approach_m) : -1;
-    const bool final_approach =
-        goal_index >= 0 && (goal_index >= vision::kMaxRegions || occupancy->is_free(goal_index));
-    if (final_approach) {
-      msg.flown_region = goal_index < vision::kMaxRegions ? goal_index + 1 : msg.flown_region;
-      if (msg.flown_region <= 0) msg.flown_region = 1;
-      msg.restart = !approaching;
-      msg.plan = plan::ReferencePlan::from_vector(above_floor(goal_body, altitude_m, pipe.min_altitude_m),
-                                                  pp.waypoint_count, pp.hold_s, msg.flown_region);
-      approaching = true;
-      blocked = false;
-    } else if (d.flown_index >= 0) {
-      approaching = false;
-      Eigen::Vector3d vector_m = planner.target_m(d.flown_index);
-      // A goal nearer than the planning distance: stop at its depth rather than fly past it.
-      if (aim && goal_body.x() < vector_m.x()) vector_m *= std::max(goal_body.x(), 0.5) / vector_m.x();
-      msg.plan = plan::ReferencePlan::from_vector(vector_m, pp.waypoint_count, pp.hold_s, d.flown_index + 1);
-      blocked = false;
-    } else {
-      approaching = false;
-      msg.plan = plan::ReferencePlan::hold();
-      if (!blocked) {
-        blocked = true;
-        blocked_since_pts_ns = slot.pts_ns;
-      } else if (escape_after_ns > 0 && slot.pts_ns - blocked_since_pts_ns >= escape_after_ns) {
-        // Nothing free for escape_after_s of stream time: back off, climb and look again.
-        msg.escape = true;
-        msg.plan = plan::ReferencePlan::from_vector(Eigen::Vector3d(-pipe.escape_backoff_m, 0.0, pipe.escape_climb_m),
-                                                    1, pp.hold_s, 0);
-        blocked_since_pts_ns = slot.pts_ns;
-      }
-    }
+    msg.restart = d.restart;
+    msg.escape = d.escape;
+    msg.plan = d.plan;
     s.mailbox.push(msg, s.keep_waiting());
     slot.t.planned_ns = core::monotonic_ns();
     s.frames_planned.fetch_add(1, std::memory_order_relaxed);
@@ -307,8 +215,8 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     for (int i = 0; i < r.region_count; ++i) {
       if (slot.occupancy.is_free(i)) r.free_bits[static_cast<std::size_t>(i / 64)] |= std::uint64_t{1} << (i % 64);
     }
-    r.selected = choice.kind == plan::PlanKind::kGo ? choice.selected_id() : 0;
-    r.flown = msg.flown_region;
+    r.selected = d.selected_region;
+    r.flown = d.flown_region;
     r.switched = d.switched;
     r.t = slot.t;
     if (slot.has_capture_time) {
