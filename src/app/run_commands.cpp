@@ -6,8 +6,12 @@
 
 #include <fmt/format.h>
 
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -53,6 +57,14 @@ void check_writable(const std::string& path, const char* flag) {
   std::error_code ec;
   if (!dir.empty() && !std::filesystem::is_directory(dir, ec)) {
     throw UsageError(std::string(flag) + ": directory " + dir.string() + " does not exist");
+  }
+  // Caught here, before the source opens, so a bad path is the only line
+  // printed; the pipeline still reports what only opening can find out.
+  if (std::filesystem::is_directory(path, ec)) throw UsageError(std::string(flag) + ": " + path + " is a directory");
+  const bool exists = std::filesystem::exists(path, ec);
+  const std::string probe = exists ? path : (dir.empty() ? std::string(".") : dir.string());
+  if (::access(probe.c_str(), W_OK) != 0) {
+    throw UsageError(std::string(flag) + ": " + path + ": " + std::strerror(errno));
   }
 }
 

@@ -34,6 +34,24 @@ std::int64_t monotonic_now_ns() noexcept {
 
 std::string codec_name(Codec codec) { return codec == Codec::kH264 ? "h264" : "jpeg"; }
 
+// Whether an H.264 RTP payload (RFC 6184) opens a key frame the decoder can
+// start from: an SPS as a single NAL unit, as the first unit of a STAP-A, or
+// as the first fragment of an FU-A. Senders configured as pipelines/README.md
+// says (config-interval=-1) put one in front of every IDR; the decoder cannot
+// start without one anyway, since the receiver's caps carry no
+// sprop-parameter-sets.
+bool opens_h264_key_frame(const guint8* payload, guint size_bytes) noexcept {
+  constexpr guint8 kSps = 7;
+  constexpr guint8 kStapA = 24;
+  constexpr guint8 kFuA = 28;
+  if (size_bytes < 1 || (payload[0] & 0x80) != 0) return false;  // forbidden_zero_bit set: not H.264
+  const guint8 type = payload[0] & 0x1f;
+  if (type == kSps) return true;
+  if (type == kStapA) return size_bytes >= 4 && (payload[3] & 0x1f) == kSps;
+  if (type == kFuA) return size_bytes >= 2 && (payload[1] & 0x80) != 0 && (payload[1] & 0x1f) == kSps;
+  return false;
+}
+
 }  // namespace
 
 struct VideoSource::Impl {
@@ -92,6 +110,8 @@ struct VideoSource::Impl {
   int candidate_packets = 0;
   std::int64_t locked_seen_ns = 0;       // last packet of the locked SSRC
   int locked_since_candidate = 0;        // packets of the locked SSRC since the candidate appeared
+  int passed_unlocked = 0;               // JPEG: packets passed before the first lock
+  bool mixed_unlocked = false;           // JPEG: ... and they came from more than one SSRC
 
   // Ingest thread only.
   GstCaps* current_caps = nullptr;  // owned ref
@@ -161,15 +181,21 @@ struct VideoSource::Impl {
   }
 
   // udpsrc's streaming thread: drops datagrams that are not RTP of our
-  // payload type and, once the stream's SSRC is known, packets of any other
-  // SSRC, so stray or forged traffic on the port cannot reset the jitter
-  // buffer's sequence state. An SSRC becomes the stream's after
-  // kSsrcLockPackets consecutive packets (at start, and again when the
-  // sender restarts with a new one -- but only once the locked SSRC has been
-  // silent for kSsrcSwitchSilenceNs or is outnumbered four to one, so a
-  // second, sparser sender on the port cannot take the stream over); until the first
-  // lock every valid packet passes, so the start of the stream is never
-  // dropped. Never allocates, never throws.
+  // payload type and packets of any SSRC but the stream's, so stray or
+  // forged traffic on the port cannot reset the jitter buffer's sequence
+  // state. Which SSRC is the stream's:
+  // - H.264: the first SSRC whose packet opens a key frame (an SPS, see
+  //   opens_h264_key_frame); packets before it are dropped, as the decoder
+  //   could not use them. A stray sender that starts first without key
+  //   frames therefore never holds the stream, and the lock starts exactly
+  //   at a decodable frame.
+  // - JPEG (every frame decodable): the first SSRC with kSsrcLockPackets
+  //   consecutive packets; until then every valid packet passes.
+  // Another SSRC takes over (a sender restarted with a new one) once the
+  // locked one has been silent for kSsrcSwitchSilenceNs or is outnumbered
+  // four to one over 64 packets, so a second, sparser sender cannot take the
+  // stream over; for H.264 the switch then waits for the newcomer's next
+  // key frame and happens on it. Never allocates, never throws.
   static GstPadProbeReturn gate_rtp(GstPad* pad, GstPadProbeInfo* info, gpointer user) noexcept {
     constexpr int kSsrcLockPackets = 3;
     constexpr std::int64_t kSsrcSwitchSilenceNs = 200'000'000;
@@ -182,6 +208,10 @@ struct VideoSource::Impl {
     }
     const guint pt = gst_rtp_buffer_get_payload_type(&rtp);
     const guint32 packet_ssrc = gst_rtp_buffer_get_ssrc(&rtp);
+    const bool key_frame_start =
+        self->params.codec == Codec::kH264 &&
+        opens_h264_key_frame(static_cast<const guint8*>(gst_rtp_buffer_get_payload(&rtp)),
+                             gst_rtp_buffer_get_payload_len(&rtp));
     gst_rtp_buffer_unmap(&rtp);
     if (pt != self->expected_pt) {
       self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
@@ -200,20 +230,19 @@ struct VideoSource::Impl {
       self->candidate_packets = 1;
       self->locked_since_candidate = 0;
     }
-    // Follow the candidate when the locked SSRC has gone silent (a restarted
-    // sender), or when it outnumbers the locked one four to one over 64 of
-    // its packets (the stream started after a stray sender was locked).
+    const bool h264 = self->params.codec == Codec::kH264;
     const bool locked_silent = now_ns - self->locked_seen_ns >= kSsrcSwitchSilenceNs;
     const bool outnumbers =
         self->candidate_packets >= 64 && self->candidate_packets > 4 * self->locked_since_candidate;
-    const bool take = self->candidate_packets >= kSsrcLockPackets && (!self->ssrc_locked || locked_silent || outnumbers);
+    const bool may_take = !self->ssrc_locked || locked_silent || outnumbers;
+    const bool take = may_take && (h264 ? key_frame_start : self->candidate_packets >= kSsrcLockPackets);
     if (take) {
-      if (self->ssrc_locked) {
+      if (self->ssrc_locked || self->mixed_unlocked) {
         // A restarted sender has new random sequence numbers and timestamps:
         // the jitter buffer would take them for a huge gap or for late
         // packets. Flushing downstream resets it (and the depayloader and
-        // decoder) so the new stream starts cleanly at its next key frame.
-        self->ssrc_changes.fetch_add(1, std::memory_order_relaxed);
+        // decoder) so the new stream starts cleanly.
+        if (self->ssrc_locked) self->ssrc_changes.fetch_add(1, std::memory_order_relaxed);
         GstEvent* segment = gst_pad_get_sticky_event(pad, GST_EVENT_SEGMENT, 0);
         gst_pad_push_event(pad, gst_event_new_flush_start());
         gst_pad_push_event(pad, gst_event_new_flush_stop(FALSE));
@@ -226,7 +255,13 @@ struct VideoSource::Impl {
       self->locked_since_candidate = 0;
       return GST_PAD_PROBE_OK;
     }
-    if (!self->ssrc_locked) return GST_PAD_PROBE_OK;
+    if (!self->ssrc_locked && !h264) {
+      // JPEG before the first lock: the start of the stream is never dropped.
+      // Another SSRC's packets may get in too; locking flushes them out.
+      if (self->candidate_packets == 1 && self->passed_unlocked > 0) self->mixed_unlocked = true;
+      ++self->passed_unlocked;
+      return GST_PAD_PROBE_OK;
+    }
     self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
     return GST_PAD_PROBE_DROP;
   }
@@ -504,6 +539,8 @@ Status VideoSource::run(FrameCallback on_frame) {
       s.ssrc_locked = false;  // the streaming thread has stopped: a new run learns the SSRC again
       s.candidate_packets = 0;
       s.locked_since_candidate = 0;
+      s.passed_unlocked = 0;
+      s.mixed_unlocked = false;
     }
   } teardown{s};
 

@@ -307,12 +307,13 @@ FloodRun run_flood(const std::string& dir, const char* what, const testing::Garb
   return f;
 }
 
-// Random datagrams, truncated RTP, a wrong payload type and corrupted late
-// copies of real packets (the original arrived first), 500 a second.
+// Every kind of garbage mixed into the stream, 500 datagrams a second:
+// random datagrams, truncated RTP, a wrong payload type, a second sender's
+// SSRC and corrupted late copies of real packets (the original arrived first).
 TEST_F(Faults, AGarbageFloodIsCountedAndAtLeast95PercentOfGoodFramesAreDecided) {
   HardDeadline deadline(std::chrono::seconds(60), "garbage flood test");
   testing::GarbageMix mix;
-  mix.weights = {1, 1, 1, 0, 1};
+  mix.weights = {1, 1, 1, 1, 1};
   mix.rate_hz = 500;
   mix.seed = 11;
   mix.max_duration = std::chrono::seconds(5);
@@ -320,7 +321,7 @@ TEST_F(Faults, AGarbageFloodIsCountedAndAtLeast95PercentOfGoodFramesAreDecided) 
   const pipeline::RunResult& r = f.live.result;
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(r.source_stats.invalid_packets, 0u) << "bad packets must be counted";
-  for (const int k : {0, 1, 2, 4}) EXPECT_GT(f.sent[static_cast<std::size_t>(k)], 0u) << "kind " << k;
+  for (std::size_t k = 0; k < f.sent.size(); ++k) EXPECT_GT(f.sent[k], 0u) << "kind " << k;
   EXPECT_GE(f.check.records, rate_required(kFrames, 0.95)) << "received " << r.frames_in;
   EXPECT_EQ(f.check.right, f.check.records) << f.check.first_wrong;
   expect_every_frame_accounted(r, f.live);
@@ -329,10 +330,11 @@ TEST_F(Faults, AGarbageFloodIsCountedAndAtLeast95PercentOfGoodFramesAreDecided) 
 // A second sender (another SSRC, the same payload type) on the port while
 // the drone's camera streams. The RTP gate (src/ingest/video_source.cpp,
 // gate_rtp) follows a new SSRC only once the locked one has been silent for
-// 200 ms or is outnumbered four to one (before that fix: 0 of 270 frames
-// decided at 100 foreign packets/s). The stray sender starts first and holds
-// the lock until the camera's packets outnumber it, and the switch waits for
-// the next key frame (30 frames): measured 240 of 270 decided, hence 85%.
+// 200 ms or is outnumbered four to one (before that: 0 of 270 frames decided
+// at 100 foreign packets/s), and for H.264 locks only on a packet that opens
+// a key frame (before that: the stray sender, starting first, held the lock
+// until the camera outnumbered it and the switch waited for the next key
+// frame, 240 of 270 decided).
 TEST_F(Faults, ASecondSenderOnThePortDoesNotTakeOverTheStream) {
   HardDeadline deadline(std::chrono::seconds(60), "second sender test");
   testing::GarbageMix mix;
@@ -344,7 +346,7 @@ TEST_F(Faults, ASecondSenderOnThePortDoesNotTakeOverTheStream) {
   const pipeline::RunResult& r = f.live.result;
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(r.source_stats.invalid_packets, 0u);
-  EXPECT_GE(f.check.records, required_frames(kFrames, 0.85)) << "received " << r.frames_in;
+  EXPECT_GE(f.check.records, rate_required(kFrames, 0.95)) << "received " << r.frames_in;
   EXPECT_EQ(f.check.right, f.check.records) << f.check.first_wrong;
 }
 
@@ -372,14 +374,23 @@ TEST_F(Faults, CorruptedNalUnitsNeitherCrashNorStopThePipeline) {
 // (c) The sender restarts at another size: the grid follows, caps changes
 // are counted, and frames of every size are decided with the right free sets.
 TEST_F(Faults, AResolutionChangeMidStreamIsFollowedByTheGridAndBuffers) {
-  HardDeadline deadline(std::chrono::seconds(60), "resolution change test");
+  // Under TSan every stage, the renderer and each frame-sized memcpy inside
+  // GStreamer run several times slower; at 90 fps the receiver then drops
+  // most frames for want of a free slot (CI once decided 3 of 540). There the
+  // point is the races of the caps-change path, so the sender runs at 30 fps
+  // and the decided fraction is not the claim.
+  const std::int64_t period_ns = kUnderTsan ? 33'333'333 : 11'111'111;
+  const int per_phase = kUnderTsan ? 120 : 180;
+  const double decided_fraction = kUnderTsan ? 0.5 : 0.95;
+  HardDeadline deadline(std::chrono::seconds(kUnderTsan ? 120 : 60), "resolution change test");
   const int port = ingest::testing::free_udp_port();
   app::VideoFrameSource source(ingest::VideoSource::open_rtp(port, loopback_params()), true, 1);
   struct Phase {
     int width, height, first, count;
   };
   // 640x480 (reserved), 320x240 (smaller), 800x600 (larger than reserved: one allocation per slot).
-  const std::vector<Phase> phases = {{640, 480, 0, 180}, {320, 240, 180, 180}, {800, 600, 360, 180}};
+  const std::vector<Phase> phases = {
+      {640, 480, 0, per_phase}, {320, 240, per_phase, per_phase}, {800, 600, 2 * per_phase, per_phase}};
   std::vector<scene::ObstacleScene> scenes;
   for (const auto& p : phases) scenes.push_back(scene::ObstacleScene::layouts(p.width, p.height, kLayouts, kFramesPerLayout, 7));
   const std::int64_t base = testing::stamp_base_unix_ns();
@@ -391,7 +402,7 @@ TEST_F(Faults, AResolutionChangeMidStreamIsFollowedByTheGridAndBuffers) {
       out.width_px = phases[i].width;
       out.height_px = phases[i].height;
       ingest::RtpSender sender = ingest::RtpSender::open(out);  // a new SSRC, new sequence numbers
-      testing::stream_layouts(sender, scenes[i], phases[i].first, phases[i].count, base);
+      testing::stream_layouts(sender, scenes[i], phases[i].first, phases[i].count, base, period_ns);
       (void)sender.finish();
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     }
@@ -410,9 +421,10 @@ TEST_F(Faults, AResolutionChangeMidStreamIsFollowedByTheGridAndBuffers) {
     std::printf("[resolution %dx%d] decided %zu of %d (%.1f%%), %zu with the right free set\n", p.width, p.height,
                 c.records, p.count, 100.0 * static_cast<double>(c.records) / p.count, c.right);
     EXPECT_EQ(c.right, c.records) << p.width << "x" << p.height << ": " << c.first_wrong;
-    // The first key frame of a restarted sender is lost while the RTP gate
-    // confirms its SSRC, so a phase starts at its second key frame (30 frames).
-    EXPECT_GE(c.records, rate_required(p.count - 40, 0.95)) << p.width << "x" << p.height;
+    // The first key frame of a restarted sender arrives before the old SSRC
+    // has been silent for 200 ms, so a phase starts at its second key frame
+    // (30 frames later).
+    EXPECT_GE(c.records, rate_required(p.count - 40, decided_fraction)) << p.width << "x" << p.height;
   }
   // Every record's size is one the sender sent; the larger size grew the slots.
   for (const auto& j : records) {
@@ -487,13 +499,17 @@ TEST_F(Faults, ASummaryThatCannotBeWrittenFailsTheRun) {
 }
 
 TEST_F(Faults, AnUnwritableOutputPathIsAOneLineUsageError) {
-  // A directory as the JSONL path: the open fails (even as root) before anything starts.
-  for (const std::string& args :
-       std::vector<std::string>{"--jsonl " + dir_, "--csv " + dir_, "--jsonl /proc/self/nonexistent/x.jsonl"}) {
-    const auto r = testing::run_command(kCli + " live --rtp " + std::to_string(ingest::testing::free_udp_port()) +
-                                        " --bind 127.0.0.1 --quiet --duration 1 " + args);
-    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.err;
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": one line expected:\n" << r.err;
+  // A directory as the JSONL path: the open fails (even as root) before
+  // anything starts, so even without --quiet the error is the only line.
+  for (const char* quiet : {"--quiet ", ""}) {
+    for (const std::string& args :
+         std::vector<std::string>{"--jsonl " + dir_, "--csv " + dir_, "--jsonl /proc/self/nonexistent/x.jsonl"}) {
+      const auto r = testing::run_command(kCli + " live --rtp " + std::to_string(ingest::testing::free_udp_port()) +
+                                          " --bind 127.0.0.1 --duration 1 " + quiet + args);
+      EXPECT_EQ(r.exit_code, 2) << quiet << args << "\n" << r.err;
+      EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << quiet << args << ": one line expected:\n"
+                                                                 << r.err;
+    }
   }
 }
 

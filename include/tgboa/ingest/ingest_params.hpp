@@ -60,9 +60,10 @@ struct IngestParams {
            "SO_REUSEADDR on the socket; off, so a second receiver on the same port fails instead of silently "
            "sharing it");
     v.flag("rtp_gate", rtp_gate,
-           "Drop datagrams that are not RTP of the configured payload type and, once the stream's SSRC is "
-           "known (3 consecutive packets), packets of other SSRCs, before they reach the jitter buffer; a "
-           "restarted sender is followed after 3 consecutive packets");
+           "Drop datagrams that are not RTP of the configured payload type and packets of SSRCs other than "
+           "the stream's, before they reach the jitter buffer. H.264: the stream is the first SSRC whose packet "
+           "opens a key frame (an SPS); JPEG: the first with 3 consecutive packets. Another SSRC takes over once "
+           "the locked one is silent for 200 ms or outnumbered 4:1");
     v.integer("jitter_latency_ms", jitter_latency_ms, {0, 2000}, "ms",
               "rtpjitterbuffer latency: how long a gap may wait for a late or reordered packet. GStreamer's default "
               "200 ms is far beyond the frame budget");
