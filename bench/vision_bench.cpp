@@ -14,6 +14,7 @@
 #include "support/alloc_counter.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace {
 
@@ -41,8 +42,6 @@ const FrameSet& frames(int width, int height) {
   return set;
 }
 
-core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
-
 void set_size_args(benchmark::internal::Benchmark* b) {
   b->Args({320, 240})->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMicrosecond);
 }
@@ -63,7 +62,7 @@ void stock_region_counts(const cv::Mat& mask, const vision::RegionGrid& grid, st
 // Verifies our chain against the stock chain on every frame of the set.
 bool chain_matches_opencv(const FrameSet& set, plan::FrameAnalyzer& analyzer, std::string& why) {
   for (const cv::Mat& g : set.gray) {
-    const auto& a = analyzer.analyze(view_of(g));
+    const auto& a = analyzer.analyze(vision::gray_view_of(g));
     cv::Mat mask, labels, stats, centroids;
     const int t = static_cast<int>(cv::threshold(g, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
     const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
@@ -93,7 +92,7 @@ void BM_Otsu(benchmark::State& state) {
   core::ImageBuffer mask(set.gray[0].cols, set.gray[0].rows);
   for (const auto& g : set.gray) {
     cv::Mat ref;
-    if (binarizer.process(view_of(g), mask) != static_cast<int>(cv::threshold(g, ref, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU))) {
+    if (binarizer.process(vision::gray_view_of(g), mask) != static_cast<int>(cv::threshold(g, ref, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU))) {
       state.SkipWithError("Otsu threshold differs from OpenCV");
       return;
     }
@@ -101,7 +100,7 @@ void BM_Otsu(benchmark::State& state) {
   std::size_t i = 0;
   const bench::AllocCounter allocs;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(binarizer.process(view_of(set.gray[i++ % kFrames]), mask));
+    benchmark::DoNotOptimize(binarizer.process(vision::gray_view_of(set.gray[i++ % kFrames]), mask));
     benchmark::ClobberMemory();
   }
   report(state, allocs);
@@ -119,7 +118,7 @@ void BM_Label(benchmark::State& state) {
   vision::ComponentLabeller labeller(masks[0].cols, masks[0].rows);
   for (const auto& m : masks) {
     cv::Mat l, s, c;
-    if (static_cast<int>(labeller.process(view_of(m)).objects.size()) != cv::connectedComponentsWithStats(m, l, s, c, 8, CV_32S) - 1) {
+    if (static_cast<int>(labeller.process(vision::gray_view_of(m)).objects.size()) != cv::connectedComponentsWithStats(m, l, s, c, 8, CV_32S) - 1) {
       state.SkipWithError("component count differs from OpenCV");
       return;
     }
@@ -127,7 +126,7 @@ void BM_Label(benchmark::State& state) {
   std::size_t i = 0;
   const bench::AllocCounter allocs;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(labeller.process(view_of(masks[i++ % kFrames])).objects.data());
+    benchmark::DoNotOptimize(labeller.process(vision::gray_view_of(masks[i++ % kFrames])).objects.data());
   }
   report(state, allocs);
 }
@@ -145,7 +144,7 @@ void BM_Correlate(benchmark::State& state) {
   std::vector<std::vector<std::int32_t>> offsets;
   std::vector<std::vector<vision::ObjectStats>> objects;
   for (const auto& g : set.gray) {
-    const auto& a = analyzer.analyze(view_of(g));
+    const auto& a = analyzer.analyze(vision::gray_view_of(g));
     runs.emplace_back(a.components.runs.begin(), a.components.runs.end());
     offsets.emplace_back(a.components.row_offsets.begin(), a.components.row_offsets.end());
     objects.emplace_back(a.components.objects.begin(), a.components.objects.end());
@@ -217,7 +216,7 @@ void BM_CorrelateMargin(benchmark::State& state) {
   std::vector<std::vector<vision::ObjectStats>> objects;
   vision::Occupancy occ;
   for (const auto& m : masks) {
-    const vision::ComponentSet cs = labeller.process(view_of(m));
+    const vision::ComponentSet cs = labeller.process(vision::gray_view_of(m));
     runs.emplace_back(cs.runs.begin(), cs.runs.end());
     offsets.emplace_back(cs.row_offsets.begin(), cs.row_offsets.end());
     objects.emplace_back(cs.objects.begin(), cs.objects.end());
@@ -284,7 +283,7 @@ void BM_Chain(benchmark::State& state) {
   std::size_t i = 0;
   const bench::AllocCounter allocs;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(analyzer.analyze(view_of(set.gray[i++ % kFrames])).plan.selected_index);
+    benchmark::DoNotOptimize(analyzer.analyze(vision::gray_view_of(set.gray[i++ % kFrames])).plan.selected_index);
   }
   report(state, allocs);
 }

@@ -18,7 +18,7 @@ endfunction()
 
 add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp
             support/udp_fault_relay.cpp support/rtp_garbage.cpp)
-target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_options ${OpenCV_LIBS})
+target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_vision_cv tgboa_options ${OpenCV_LIBS})
 target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})
 
 # Replaces global operator new/delete with counting versions: link it only
@@ -30,7 +30,8 @@ target_include_directories(tgboa_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/test
 tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_test.cpp core/spsc_ring_test.cpp
                LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
-               vision/correlator_test.cpp LIBS tgboa_vision ${OpenCV_LIBS} LABELS unit)
+               vision/correlator_test.cpp vision/gray_view_of_test.cpp LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS}
+               LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
                LIBS tgboa_plan LABELS unit)
 tgboa_add_test(app_test SOURCES app/analyze_cli_test.cpp app/profile_test.cpp LIBS tgboa_app_lib LABELS cli)

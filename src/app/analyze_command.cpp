@@ -17,6 +17,7 @@
 #include "tgboa/app/profile.hpp"
 #include "tgboa/plan/equations.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::app {
 
@@ -197,7 +198,7 @@ int run_analyze(const AnalyzeOptions& opt) {
   for (std::size_t n = 0; n < opt.images.size(); ++n) {
     const std::string& path = opt.images[n];
     const cv::Mat gray = read_gray_image(path);
-    core::GrayView view{gray.data, gray.cols, gray.rows, static_cast<std::ptrdiff_t>(gray.step)};
+    const core::GrayView view = vision::gray_view_of(gray);
     try {
       analyzer.prepare(gray.cols, gray.rows);
     } catch (const std::invalid_argument& e) {

@@ -16,15 +16,12 @@
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/ingest/video_file_writer.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 #include "video_frame_source.hpp"
 
 namespace tgboa::app::bench {
 
 namespace {
-
-core::GrayView view_of(const cv::Mat& m) {
-  return core::GrayView{m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};
-}
 
 scene::ObstacleScene make_scene(const SceneSpec& s) {
   return scene::ObstacleScene::moving(s.width_px, s.height_px, s.obstacles, s.max_speed_px_per_frame, s.seed);
@@ -59,7 +56,7 @@ double make_recording(const std::string& path, const SceneSpec& spec) {
   const std::int64_t period_ns = 1'000'000'000 / spec.fps;
   for (std::uint64_t i = 0; i < spec.frames; ++i) {
     scene.render(i, frame);
-    if (!writer.push(view_of(frame), static_cast<std::int64_t>(i) * period_ns)) break;
+    if (!writer.push(vision::gray_view_of(frame), static_cast<std::int64_t>(i) * period_ns)) break;
   }
   const ingest::Status st = writer.finish();
   if (!st.ok) throw std::runtime_error(st.message);
@@ -113,7 +110,7 @@ PipelineRun run_rtp_loopback(const std::string& name, const SceneSpec& spec, int
       auto next = std::chrono::steady_clock::now();
       for (std::uint64_t i = 0; i < spec.frames && !abort.load(); ++i) {
         scene.render(i, frame);
-        if (!sender.push(view_of(frame), static_cast<std::int64_t>(i) * period.count())) break;
+        if (!sender.push(vision::gray_view_of(frame), static_cast<std::int64_t>(i) * period.count())) break;
         next += period;
         std::this_thread::sleep_until(next);
       }

@@ -8,6 +8,7 @@
 
 #include "tgboa/ingest/bgr_file_decoder.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/region_grid.hpp"
 
 namespace tgboa::app::bench {
@@ -90,8 +91,7 @@ StockRun run_stock_path(const std::string& file, const Profile& profile, const S
     if (options.check_against_our_kernels) {
       const Clock::time_point c0 = Clock::now();
       // Untimed: our kernels on the same gray image must give the same answer.
-      const plan::FrameAnalysis& a = analyzer.analyze(
-          core::GrayView{gray.data, gray.cols, gray.rows, static_cast<std::ptrdiff_t>(gray.step)});
+      const plan::FrameAnalysis& a = analyzer.analyze(vision::gray_view_of(gray));
       sf.ours_vision_us = a.timing_us.binarize + a.timing_us.label + a.timing_us.correlate;
       sf.ours_chain_us = sf.ours_vision_us + a.timing_us.plan;
       std::string why;

@@ -26,6 +26,7 @@
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 #include "video_frame_source.hpp"
 
 namespace tgboa::app {
@@ -217,8 +218,7 @@ void add_send_command(CLI::App& app, CommandRegistry& registry) {
     std::uint64_t sent = 0;
     for (std::uint64_t i = 0; i < frames && !stop.load(); ++i) {
       scene.render(i, frame);
-      const core::GrayView y{frame.data, frame.cols, frame.rows, static_cast<std::ptrdiff_t>(frame.step)};
-      if (!sender.push(y, static_cast<std::int64_t>(i) * period.count())) break;
+      if (!sender.push(vision::gray_view_of(frame), static_cast<std::int64_t>(i) * period.count())) break;
       ++sent;
       next += period;
       std::this_thread::sleep_until(next);

@@ -4,6 +4,8 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include "tgboa/vision/gray_view_of.hpp"
+
 namespace tgboa::demo {
 
 namespace {
@@ -41,8 +43,7 @@ void CameraVideo::add(const cv::Mat& gray, const pipeline::VehicleSnapshot& v, d
   const cv::Point at(8, canvas_.rows - 10);
   cv::putText(canvas_, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(0), 4);
   cv::putText(canvas_, text, at, cv::FONT_HERSHEY_SIMPLEX, 0.6, cv::Scalar(255), 1);
-  core::GrayView view{canvas_.data, canvas_.cols, canvas_.rows, static_cast<std::ptrdiff_t>(canvas_.step)};
-  if (writer_.push(view, pts_ns)) ++frames_;
+  if (writer_.push(vision::gray_view_of(canvas_), pts_ns)) ++frames_;
 }
 
 ingest::Status CameraVideo::finish() { return writer_.finish(); }

@@ -8,6 +8,7 @@
 
 #include "tgboa/core/clock.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::demo {
 
@@ -59,9 +60,8 @@ pipeline::SourceEnd WorldFrameSource::run(pipeline::FrameSink& sink) {
     }
     if (stop_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
     if (!view_.observe(k, v)) return {true, true, "flight over: " + view_.judge().outcome().end_reason()};
-    const cv::Mat& f = view_.frame();
     pipeline::SourceFrame frame;
-    frame.y = core::GrayView{f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)};
+    frame.y = vision::gray_view_of(view_.frame());
     frame.pts_ns = static_cast<std::int64_t>(k) * period_ns_;
     frame.arrival_ns = core::monotonic_ns();
     frames_.fetch_add(1, std::memory_order_relaxed);
@@ -84,9 +84,7 @@ std::string WorldStreamer::run(const std::function<void()>& on_done) {
   for (std::uint64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k) {
     const pipeline::VehicleSnapshot v = feedback_.latest();
     if (!view_.observe(k, v)) break;
-    const cv::Mat& f = view_.frame();
-    if (!sender.push(core::GrayView{f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)},
-                     static_cast<std::int64_t>(k) * period_ns)) {
+    if (!sender.push(vision::gray_view_of(view_.frame()), static_cast<std::int64_t>(k) * period_ns)) {
       error = "world streamer: the RTP sender failed";
       break;
     }

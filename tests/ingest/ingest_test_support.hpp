@@ -131,10 +131,6 @@ class StopAfter {
   std::thread thread_;
 };
 
-inline core::GrayView view_of(const cv::Mat& m) {
-  return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};
-}
-
 // Eight blocks along the top edge hold the frame index in binary; the
 // synthetic background has one bright object in the central region R1.
 inline constexpr int kBits = 8;

@@ -14,6 +14,7 @@
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/ingest/video_source.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::ingest {
 namespace {
@@ -66,7 +67,7 @@ LoopbackResult stream_loopback(const RtpSenderParams& sender_params_in, const In
     for (int i = 0; i < count; ++i) {
       std::this_thread::sleep_until(start + i * period);
       const std::int64_t capture = explicit_capture_times ? kCaptureBaseNs + i * kCaptureStepNs : -1;
-      if (!sender.push(testing::view_of(frames[static_cast<std::size_t>(i)]), i * period.count(), capture)) break;
+      if (!sender.push(vision::gray_view_of(frames[static_cast<std::size_t>(i)]), i * period.count(), capture)) break;
     }
     (void)sender.finish();
     std::this_thread::sleep_for(1s);  // let the tail arrive, then end the receiver
@@ -245,7 +246,7 @@ TEST(RtpLoopback, SurvivesGarbageDatagramsMixedIntoTheStream) {
     const auto start = std::chrono::steady_clock::now() + 50ms;
     for (int i = 0; i < kCount; ++i) {
       std::this_thread::sleep_until(start + i * period);
-      if (!sender.push(testing::view_of(frames[static_cast<std::size_t>(i)]), i * period.count())) break;
+      if (!sender.push(vision::gray_view_of(frames[static_cast<std::size_t>(i)]), i * period.count())) break;
     }
     (void)sender.finish();
     std::this_thread::sleep_for(1s);
@@ -296,7 +297,7 @@ TEST(RtpLoopback, ReportsSizeChangeWhenTheSenderRestartsWithAnotherSize) {
       const auto start = std::chrono::steady_clock::now();
       for (int i = 0; i < kPerSize; ++i) {
         std::this_thread::sleep_until(start + i * period);
-        if (!sender.push(testing::view_of(frames[static_cast<std::size_t>(i)]), i * period.count())) break;
+        if (!sender.push(vision::gray_view_of(frames[static_cast<std::size_t>(i)]), i * period.count())) break;
       }
       (void)sender.finish();
       std::this_thread::sleep_for(200ms);

@@ -22,6 +22,7 @@
 #include "tgboa/ingest/video_source.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 #include "video_frame_source.hpp"
 
 namespace tgboa {
@@ -62,8 +63,7 @@ TEST_P(LivePipeline, DecidesAtLeast99PercentOfFramesSentWithTheRightFreeSets) {
     auto next = std::chrono::steady_clock::now();
     for (int i = 0; i < kFrames; ++i) {
       scene.render(static_cast<std::uint64_t>(i), f);
-      sender.push({f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)}, i * 11'111'111LL,
-                  ingest::unix_to_ntp_ns(base_unix_ns + i * 1'000'000LL));
+      sender.push(vision::gray_view_of(f), i * 11'111'111LL, ingest::unix_to_ntp_ns(base_unix_ns + i * 1'000'000LL));
       next += std::chrono::nanoseconds(11'111'111);
       std::this_thread::sleep_until(next);
     }

@@ -17,6 +17,7 @@
 #include "support/synthetic_frames.hpp"
 #include "tgboa/core/clock.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::pipeline {
 namespace {
@@ -41,7 +42,7 @@ class SilentCamera final : public FrameSource {
       std::this_thread::sleep_until(next);
       next += period;
       SourceFrame f;
-      f.y = core::GrayView{frame_.data, frame_.cols, frame_.rows, static_cast<std::ptrdiff_t>(frame_.step)};
+      f.y = vision::gray_view_of(frame_);
       f.pts_ns = pts_ns;
       f.arrival_ns = core::monotonic_ns();
       pts_ns += period.count();

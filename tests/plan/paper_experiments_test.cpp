@@ -9,6 +9,7 @@
 #include "support/synthetic_frames.hpp"
 #include "tgboa/plan/equations.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::plan {
 namespace {
@@ -37,8 +38,7 @@ void check_experiment(int experiment, const Table& table, int paper_choice) {
   analyzer.prepare(640, 480);
   const cv::Mat frame =
       testing::frame_with_objects_in(analyzer.grid(), testing::paper_experiment_blocked(experiment), 100u + static_cast<unsigned>(experiment));
-  const core::GrayView view{frame.data, frame.cols, frame.rows, static_cast<std::ptrdiff_t>(frame.step)};
-  const FrameAnalysis& a = analyzer.analyze(view, paper_choice);
+  const FrameAnalysis& a = analyzer.analyze(vision::gray_view_of(frame), paper_choice);
 
   std::vector<int> free_ids;
   for (int i = 0; i < a.occupancy.region_count; ++i) {
@@ -76,7 +76,7 @@ TEST(PaperExperiments, PolicyPicksTheRegionClosestToStraightAhead) {
   analyzer.prepare(640, 480);
   // Experiment 2 leaves R1 free: straight ahead wins, as the paper chose.
   cv::Mat f = testing::frame_with_objects_in(analyzer.grid(), testing::paper_experiment_blocked(2), 7);
-  const FrameAnalysis& a = analyzer.analyze({f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)});
+  const FrameAnalysis& a = analyzer.analyze(vision::gray_view_of(f));
   EXPECT_EQ(a.plan.selected_id(), 1);
   EXPECT_EQ(a.plan.reason, SelectionReason::kPolicy);
 }

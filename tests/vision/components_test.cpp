@@ -6,12 +6,11 @@
 #include "support/synthetic_frames.hpp"
 #include "tgboa/core/image_buffer.hpp"
 #include "tgboa/vision/components.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/otsu.hpp"
 
 namespace tgboa::vision {
 namespace {
-
-core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
 
 // Compares our components with OpenCV's: same count, the same pixels under
 // a one-to-one label map, and identical statistics and centroids.
@@ -19,7 +18,7 @@ void expect_same_as_opencv(const cv::Mat& mask, const std::string& what) {
   cv::Mat cv_labels, cv_stats, cv_centroids;
   const int cv_n = cv::connectedComponentsWithStats(mask, cv_labels, cv_stats, cv_centroids, 8, CV_32S) - 1;
   ComponentLabeller labeller(mask.cols, mask.rows);
-  const ComponentSet set = labeller.process(view_of(mask));
+  const ComponentSet set = labeller.process(gray_view_of(mask));
   ASSERT_EQ(static_cast<int>(set.objects.size()), cv_n) << what;
 
   std::vector<int> to_cv(set.objects.size() + 1, -1);
@@ -89,7 +88,7 @@ TEST(ComponentLabeller, NumbersObjectsInRasterOrderOfFirstPixel) {
   cv::rectangle(m, cv::Rect(2, 8, 4, 4), cv::Scalar(255), cv::FILLED);  // second
   m.at<std::uint8_t>(6, 16) = 255;  // diagonal neighbour of the first: same object
   ComponentLabeller labeller(20, 20);
-  const auto set = labeller.process(view_of(m));
+  const auto set = labeller.process(gray_view_of(m));
   ASSERT_EQ(set.objects.size(), 2u);
   EXPECT_EQ(set.objects[0].area_px, 2);
   EXPECT_EQ(set.objects[0].top_px, 5);
@@ -99,10 +98,10 @@ TEST(ComponentLabeller, NumbersObjectsInRasterOrderOfFirstPixel) {
 TEST(ComponentLabeller, HandlesEmptyFullAndUShapes) {
   cv::Mat empty = cv::Mat::zeros(48, 64, CV_8UC1);
   ComponentLabeller labeller(64, 48);
-  EXPECT_TRUE(labeller.process(view_of(empty)).objects.empty());
+  EXPECT_TRUE(labeller.process(gray_view_of(empty)).objects.empty());
 
   cv::Mat full(48, 64, CV_8UC1, cv::Scalar(255));
-  auto set = labeller.process(view_of(full));
+  auto set = labeller.process(gray_view_of(full));
   ASSERT_EQ(set.objects.size(), 1u);
   EXPECT_EQ(set.objects[0].area_px, 48 * 64);
   EXPECT_DOUBLE_EQ(set.objects[0].centroid_u_px, 31.5);
@@ -113,7 +112,7 @@ TEST(ComponentLabeller, HandlesEmptyFullAndUShapes) {
   cv::rectangle(u, cv::Rect(20, 2, 3, 20), cv::Scalar(255), cv::FILLED);
   cv::rectangle(u, cv::Rect(2, 21, 21, 3), cv::Scalar(255), cv::FILLED);
   expect_same_as_opencv(u, "U");
-  EXPECT_EQ(labeller.process(view_of(u)).objects.size(), 1u);
+  EXPECT_EQ(labeller.process(gray_view_of(u)).objects.size(), 1u);
   expect_same_as_opencv(cv::Mat(1, 1, CV_8UC1, cv::Scalar(255)), "1x1");
   expect_same_as_opencv(cv::Mat(1, 37, CV_8UC1, cv::Scalar(255)), "1x37");
 }
@@ -127,10 +126,10 @@ TEST(ComponentLabeller, GrowsPastASmallRunCapacityAndStaysCorrect) {
   }
   cv::Mat l, s, c;
   const int expected = cv::connectedComponentsWithStats(noise, l, s, c, 8, CV_32S) - 1;
-  EXPECT_EQ(static_cast<int>(labeller.process(view_of(noise)).objects.size()), expected);
+  EXPECT_EQ(static_cast<int>(labeller.process(gray_view_of(noise)).objects.size()), expected);
   EXPECT_GT(labeller.growths(), 0u);
   const auto grown = labeller.growths();
-  EXPECT_EQ(static_cast<int>(labeller.process(view_of(noise)).objects.size()), expected);
+  EXPECT_EQ(static_cast<int>(labeller.process(gray_view_of(noise)).objects.size()), expected);
   EXPECT_EQ(labeller.growths(), grown);  // capacity kept: the second frame does not grow
 }
 
@@ -140,10 +139,10 @@ TEST(ComponentLabeller, ReusesBuffersAcrossSizes) {
   const cv::Mat small = otsu_mask(testing::random_object_frame(320, 240, 8, 4));
   // Growing past reserve() is allowed (once) and stays correct.
   expect_same_as_opencv(big, "big");
-  const auto n_big = labeller.process(view_of(big)).objects.size();
-  const auto n_small = labeller.process(view_of(small)).objects.size();
-  EXPECT_EQ(labeller.process(view_of(big)).objects.size(), n_big);
-  EXPECT_EQ(labeller.process(view_of(small)).objects.size(), n_small);
+  const auto n_big = labeller.process(gray_view_of(big)).objects.size();
+  const auto n_small = labeller.process(gray_view_of(small)).objects.size();
+  EXPECT_EQ(labeller.process(gray_view_of(big)).objects.size(), n_big);
+  EXPECT_EQ(labeller.process(gray_view_of(small)).objects.size(), n_small);
 }
 
 }  // namespace

@@ -10,18 +10,17 @@
 #include "support/synthetic_frames.hpp"
 #include "tgboa/vision/components.hpp"
 #include "tgboa/vision/correlator.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::vision {
 namespace {
-
-core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
 
 Occupancy correlate(const cv::Mat& mask, const VisionParams& p, const RegionGrid& g) {
   ComponentLabeller labeller(mask.cols, mask.rows);
   RegionCorrelator correlator(p);
   correlator.reserve(mask.cols, mask.rows);
   Occupancy occ;
-  correlator.process(labeller.process(view_of(mask)), g, occ);
+  correlator.process(labeller.process(gray_view_of(mask)), g, occ);
   return occ;
 }
 
@@ -250,7 +249,7 @@ TEST(RegionCorrelator, EqualsBruteForceDilationOnRandomFrames) {
       const cv::Mat mask = random_mask(w, h, rng);
       const BruteForce expected = brute_force(mask, p, g);
       Occupancy occ;
-      correlator.process(labeller.process(view_of(mask)), g, occ);
+      correlator.process(labeller.process(gray_view_of(mask)), g, occ);
       const std::string where = "params set " + std::to_string(params_set) + " frame " + std::to_string(frame) + ": " +
                                 std::to_string(w) + "x" + std::to_string(h) + ", margin " +
                                 std::to_string(p.safety_margin_px) + ", min area " +

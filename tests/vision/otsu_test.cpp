@@ -5,13 +5,12 @@
 
 #include "support/synthetic_frames.hpp"
 #include "tgboa/core/image_buffer.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/otsu.hpp"
 #include "tgboa/vision/region_grid.hpp"
 
 namespace tgboa::vision {
 namespace {
-
-core::GrayView view_of(const cv::Mat& m) { return {m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)}; }
 
 void expect_same_as_opencv(const cv::Mat& gray, Polarity polarity, const std::string& what) {
   cv::Mat expected;
@@ -20,7 +19,7 @@ void expect_same_as_opencv(const cv::Mat& gray, Polarity polarity, const std::st
                                         cv::THRESH_OTSU);
   core::ImageBuffer mask(gray.cols, gray.rows);
   Binarizer b(polarity);
-  const int t = b.process(view_of(gray), mask);
+  const int t = b.process(gray_view_of(gray), mask);
   ASSERT_EQ(t, static_cast<int>(t_cv)) << what;
   const cv::Mat ours(gray.rows, gray.cols, CV_8UC1, mask.data());
   ASSERT_EQ(cv::countNonZero(ours != expected), 0) << what;
@@ -73,8 +72,8 @@ TEST(Otsu, DarkPolarityIsTheComplement) {
   const cv::Mat f = testing::random_object_frame(160, 120, 4, 5);
   core::ImageBuffer bright(160, 120);
   core::ImageBuffer dark(160, 120);
-  Binarizer(Polarity::kBright).process(view_of(f), bright);
-  Binarizer(Polarity::kDark).process(view_of(f), dark);
+  Binarizer(Polarity::kBright).process(gray_view_of(f), bright);
+  Binarizer(Polarity::kDark).process(gray_view_of(f), dark);
   for (std::size_t i = 0; i < 160 * 120; ++i) ASSERT_EQ(bright.data()[i] ^ dark.data()[i], 0xFF);
 }
 
@@ -84,13 +83,13 @@ TEST(Otsu, ContrastFloorTurnsAUniformSceneIntoNoObjects) {
   const cv::Mat busy = testing::frame_with_objects_in(grid, {1, 5}, 9);
   core::ImageBuffer mask(320, 240);
   Binarizer paper;  // no floor: Otsu splits the noise, about half the pixels become "objects"
-  paper.process(view_of(empty), mask);
+  paper.process(gray_view_of(empty), mask);
   EXPECT_GT(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 320 * 240 / 10);
   Binarizer floor(Polarity::kBright, 40);
-  floor.process(view_of(empty), mask);
+  floor.process(gray_view_of(empty), mask);
   EXPECT_TRUE(floor.last_low_contrast());
   EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 0);
-  floor.process(view_of(busy), mask);  // real objects are far above the floor
+  floor.process(gray_view_of(busy), mask);  // real objects are far above the floor
   EXPECT_FALSE(floor.last_low_contrast());
   EXPECT_GT(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 1000);
 }
@@ -101,13 +100,13 @@ TEST(Otsu, AUniformBrightFrameBelowTheContrastFloorIsOneObstacleFillingTheView) 
   cv::Mat bright_full = dark_empty + cv::Scalar(150);                     // the same noise, object-bright
   core::ImageBuffer mask(320, 240);
   Binarizer floor(Polarity::kBright, 40, /*uniform_object_level=*/128);
-  floor.process(view_of(bright_full), mask);
+  floor.process(gray_view_of(bright_full), mask);
   EXPECT_TRUE(floor.last_low_contrast());
   EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 320 * 240);
-  floor.process(view_of(dark_empty), mask);  // a dark uniform frame is still empty
+  floor.process(gray_view_of(dark_empty), mask);  // a dark uniform frame is still empty
   EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 0);
   Binarizer dark(Polarity::kDark, 40, 128);  // dark objects: the dark uniform frame is the obstacle
-  dark.process(view_of(dark_empty), mask);
+  dark.process(gray_view_of(dark_empty), mask);
   EXPECT_EQ(cv::countNonZero(cv::Mat(240, 320, CV_8UC1, mask.data())), 320 * 240);
 }
 
