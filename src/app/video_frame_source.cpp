@@ -61,6 +61,7 @@ pipeline::SourceStats VideoFrameSource::stats() const noexcept {
     s.packets_late = in.rtp_packets_late;
     s.packets_duplicate = in.rtp_packets_duplicate;
     s.frames_dropped_at_sink = in.frames_dropped_at_sink;
+    s.frames_discarded_damaged = in.frames_discarded_damaged;
     s.invalid_packets = in.rtp_invalid_packets + in.rtp_foreign_packets;
   } catch (...) {
     // stats() must not throw into a progress line; counters stay 0.

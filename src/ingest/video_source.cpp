@@ -78,6 +78,7 @@ struct VideoSource::Impl {
   std::atomic<std::uint64_t> frames_pulled{0};
   std::atomic<std::uint64_t> frames_reached_sink{0};
   std::atomic<std::uint64_t> frames_dropped_at_sink{0};
+  std::atomic<std::uint64_t> frames_discarded_damaged{0};
   std::atomic<std::uint64_t> caps_changes{0};
   std::atomic<std::uint64_t> bus_errors{0};
   std::atomic<std::uint64_t> warnings{0};
@@ -112,6 +113,15 @@ struct VideoSource::Impl {
   int locked_since_candidate = 0;        // packets of the locked SSRC since the candidate appeared
   int passed_unlocked = 0;               // JPEG: packets passed before the first lock
   bool mixed_unlocked = false;           // JPEG: ... and they came from more than one SSRC
+
+  // Damaged-frame filter (drop_damaged_frames). Written by the jitter
+  // buffer's streaming thread, which also runs the depayloader, decoder and
+  // appsink probe; flushes reach it from udpsrc's thread while that task is
+  // stopped, a handoff through GLib that TSan cannot see, hence the atomics.
+  std::atomic<std::uint64_t> loss_marks{0};  // lost-packet events and sequence gaps seen
+  std::atomic<int> last_seq{-1};             // last sequence number out of the jitter buffer; -1 after a flush
+  std::uint64_t loss_marks_seen = 0;         // decoder-input probe only
+  bool waiting_for_intact_key = false;       // decoder-input probe only
 
   // Ingest thread only.
   GstCaps* current_caps = nullptr;  // owned ref
@@ -177,6 +187,64 @@ struct VideoSource::Impl {
   static GstPadProbeReturn count_arrival(GstPad*, GstPadProbeInfo* info, gpointer user) noexcept {
     detail::tsan_release(GST_PAD_PROBE_INFO_BUFFER(info));
     static_cast<Impl*>(user)->frames_reached_sink.fetch_add(1, std::memory_order_relaxed);
+    return GST_PAD_PROBE_OK;
+  }
+
+  // The jitter buffer's streaming thread, on the decoder's input (whole
+  // access units, flagged delta or key by the parser): with
+  // drop_damaged_frames, withholds what a packet loss may have damaged.
+  // libav conceals a missing slice without flagging the frame, and a
+  // concealed frame can show an obstacle where there is none or hide one
+  // (measured: 11 of 30 decided frames with wrong free sets at 5% loss). An
+  // access unit is suspect when a loss was marked since the previous one,
+  // and so is every one after it until a key frame with no new mark: the
+  // decoder restarts from an intact key frame and nothing decoded from damaged
+  // references reaches the detector. Marks are taken on the way out of the
+  // jitter buffer, ahead of the parser, so a loss early in the next access
+  // unit can condemn this one too: it errs towards discarding.
+  static GstPadProbeReturn hold_back_damaged(GstPad*, GstPadProbeInfo* info, gpointer user) noexcept {
+    auto* self = static_cast<Impl*>(user);
+    GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+    if (buffer == nullptr) return GST_PAD_PROBE_OK;
+    const std::uint64_t marks = self->loss_marks.load(std::memory_order_relaxed);
+    const bool fresh_loss = marks != self->loss_marks_seen;
+    self->loss_marks_seen = marks;
+    if (fresh_loss) self->waiting_for_intact_key = true;
+    if (!self->waiting_for_intact_key) return GST_PAD_PROBE_OK;
+    const bool key = !GST_BUFFER_FLAG_IS_SET(buffer, GST_BUFFER_FLAG_DELTA_UNIT);
+    if (key && !fresh_loss) {
+      self->waiting_for_intact_key = false;
+      return GST_PAD_PROBE_OK;
+    }
+    self->frames_discarded_damaged.fetch_add(1, std::memory_order_relaxed);
+    return GST_PAD_PROBE_DROP;
+  }
+
+  // The jitter buffer's streaming thread: marks every loss on the way out of
+  // the jitter buffer, in stream order, before the frames it damaged are
+  // decoded: its lost-packet events (jitter_do_lost) and any gap in the
+  // sequence numbers (a packet dropped as too late, or do-lost off). A flush
+  // (the RTP gate switching SSRC) restarts the numbering. Never allocates.
+  static GstPadProbeReturn mark_losses(GstPad*, GstPadProbeInfo* info, gpointer user) noexcept {
+    auto* self = static_cast<Impl*>(user);
+    if ((GST_PAD_PROBE_INFO_TYPE(info) & GST_PAD_PROBE_TYPE_BUFFER) != 0) {
+      GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+      GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+      if (buffer == nullptr || !gst_rtp_buffer_map(buffer, GST_MAP_READ, &rtp)) return GST_PAD_PROBE_OK;
+      const int seq = gst_rtp_buffer_get_seq(&rtp);
+      gst_rtp_buffer_unmap(&rtp);
+      const int last = self->last_seq.exchange(seq, std::memory_order_relaxed);
+      if (last >= 0 && seq != ((last + 1) & 0xffff)) self->loss_marks.fetch_add(1, std::memory_order_relaxed);
+      return GST_PAD_PROBE_OK;
+    }
+    GstEvent* event = GST_PAD_PROBE_INFO_EVENT(info);
+    if (event == nullptr) return GST_PAD_PROBE_OK;
+    if (GST_EVENT_TYPE(event) == GST_EVENT_FLUSH_STOP) {
+      self->last_seq.store(-1, std::memory_order_relaxed);
+    } else if (GST_EVENT_TYPE(event) == GST_EVENT_CUSTOM_DOWNSTREAM &&
+               gst_event_has_name(event, "GstRTPPacketLost")) {
+      self->loss_marks.fetch_add(1, std::memory_order_relaxed);
+    }
     return GST_PAD_PROBE_OK;
   }
 
@@ -419,10 +487,26 @@ VideoSource VideoSource::open_rtp(int port, const IngestParams& params) {
                nullptr);
 
   GstElement* depay = s.add(h264 ? "rtph264depay" : "rtpjpegdepay", "depay");
-  if (h264) g_object_set(depay, "wait-for-keyframe", params.wait_for_keyframe ? TRUE : FALSE, nullptr);
+  // drop_damaged_frames subsumes the depayloader's own wait: it needs every
+  // access unit at the decoder's input to tell which losses fall into which.
+  if (h264) {
+    g_object_set(depay, "wait-for-keyframe", params.wait_for_keyframe && !params.drop_damaged_frames ? TRUE : FALSE,
+                 nullptr);
+  }
   // JPEG frames arrive whole from the depayloader; jpegparse would only add work.
   GstElement* parse = h264 ? s.add("h264parse", "parse") : nullptr;
   GstElement* decoder = s.add(h264 ? "avdec_h264" : "jpegdec", "decoder");
+  if (params.drop_damaged_frames) {
+    GstPad* jitter_src = gst_element_get_static_pad(s.jitterbuffer, "src");
+    gst_pad_add_probe(jitter_src,
+                      static_cast<GstPadProbeType>(GST_PAD_PROBE_TYPE_BUFFER | GST_PAD_PROBE_TYPE_EVENT_DOWNSTREAM |
+                                                   GST_PAD_PROBE_TYPE_EVENT_FLUSH),
+                      &Impl::mark_losses, &s, nullptr);
+    gst_object_unref(jitter_src);
+    GstPad* decoder_sink = gst_element_get_static_pad(decoder, "sink");
+    gst_pad_add_probe(decoder_sink, GST_PAD_PROBE_TYPE_BUFFER, &Impl::hold_back_damaged, &s, nullptr);
+    gst_object_unref(decoder_sink);
+  }
   s.set_decoder_properties(decoder);
   GstElement* convert = params.convert_fallback ? s.add("videoconvert", "convert") : nullptr;
   GstElement* sink = s.add_appsink(/*live=*/true, /*sync=*/false);
@@ -541,6 +625,9 @@ Status VideoSource::run(FrameCallback on_frame) {
       s.locked_since_candidate = 0;
       s.passed_unlocked = 0;
       s.mixed_unlocked = false;
+      s.last_seq.store(-1, std::memory_order_relaxed);
+      s.loss_marks_seen = s.loss_marks.load(std::memory_order_relaxed);
+      s.waiting_for_intact_key = false;
     }
   } teardown{s};
 
@@ -630,6 +717,7 @@ VideoSource::Stats VideoSource::stats() const {
   out.frames_pulled = s.frames_pulled.load(relaxed);
   out.frames_reached_sink = s.frames_reached_sink.load(relaxed);
   out.frames_dropped_at_sink = s.frames_dropped_at_sink.load(relaxed);
+  out.frames_discarded_damaged = s.frames_discarded_damaged.load(relaxed);
   out.caps_changes = s.caps_changes.load(relaxed);
   out.bus_errors = s.bus_errors.load(relaxed);
   out.warnings = s.warnings.load(relaxed);

@@ -37,6 +37,7 @@ nlohmann::json summary_json(const RunResult& r) {
                  {"packets_late", r.source_stats.packets_late},
                  {"packets_duplicate", r.source_stats.packets_duplicate},
                  {"dropped_at_appsink", r.source_stats.frames_dropped_at_sink},
+                 {"discarded_damaged", r.source_stats.frames_discarded_damaged},
                  {"invalid_packets", r.source_stats.invalid_packets},
                  {"resized_buffers", r.resized_buffers},
                  {"rejected_too_small", r.rejected_frames},
@@ -95,9 +96,13 @@ std::string summary_text(const RunResult& r) {
   auto out = std::back_inserter(s);
   fmt::format_to(out, "source: {} ({})\n", r.source, r.lock_step ? "lock-step replay" : "live");
   if (!r.source_end.ok) fmt::format_to(out, "source error: {}\n", r.source_end.message);
-  fmt::format_to(out, "frames: received {}, processed {}, dropped {} (no free slot), decoder errors {}, lost packets {}\n",
+  fmt::format_to(out, "frames: received {}, processed {}, dropped {} (no free slot), decoder errors {}, lost packets {}",
                  r.frames_in, r.frames_planned, r.dropped_no_slot, r.source_stats.decoder_errors,
                  r.source_stats.packets_lost);
+  if (r.source_stats.frames_discarded_damaged > 0) {
+    fmt::format_to(out, ", discarded after loss {}", r.source_stats.frames_discarded_damaged);
+  }
+  fmt::format_to(out, "\n");
   fmt::format_to(out, "latency (us)      p50      p90      p99    p99.9      max\n");
   auto row = [&](const char* name, const core::LatencyHistogram& h) {
     if (h.count() == 0) return;

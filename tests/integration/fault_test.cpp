@@ -114,13 +114,14 @@ Check check_free_sets(const std::vector<nlohmann::json>& records, scene::Obstacl
 void print_run(const char* what, const pipeline::RunResult& r) {
   const auto& s = r.source_stats;
   std::printf("[%s] frames in %llu planned %llu dropped_no_slot %llu | packets lost %llu late %llu duplicate %llu "
-              "invalid %llu | decoder errors %llu caps changes %llu dropped at appsink %llu | control steps %llu\n",
+              "invalid %llu | decoder errors %llu caps changes %llu dropped at appsink %llu discarded damaged %llu | "
+              "control steps %llu\n",
               what, static_cast<unsigned long long>(r.frames_in), static_cast<unsigned long long>(r.frames_planned),
               static_cast<unsigned long long>(r.dropped_no_slot), static_cast<unsigned long long>(s.packets_lost),
               static_cast<unsigned long long>(s.packets_late), static_cast<unsigned long long>(s.packets_duplicate),
               static_cast<unsigned long long>(s.invalid_packets), static_cast<unsigned long long>(s.decoder_errors),
               static_cast<unsigned long long>(s.caps_changes), static_cast<unsigned long long>(s.frames_dropped_at_sink),
-              static_cast<unsigned long long>(r.control.steps));
+              static_cast<unsigned long long>(s.frames_discarded_damaged), static_cast<unsigned long long>(r.control.steps));
 }
 
 void print_relay(const char* what, const testing::RelayCounters& c) {
@@ -236,14 +237,18 @@ TEST_F(Faults, LossJitterAndDuplicationKeepThePipelineRunningAndAreReported) {
     EXPECT_GT(r.frames_planned, 0u);
   }
   EXPECT_EQ(l.check.records, r.frames_planned) << "every decided frame carries its stamp";
-  // Not asserted: a frame with a lost slice can still reach the detector
-  // (x264 zerolatency cuts frames into slices; avdec_h264 conceals a missing
-  // slice without flagging the frame corrupt). The count is printed above.
+  // x264 zerolatency cuts frames into slices and avdec_h264 conceals a
+  // missing one without flagging the frame: before drop_damaged_frames, 11 of
+  // 30 decided frames had wrong free sets. Now what a loss may have damaged
+  // never reaches the detector.
+  EXPECT_GT(r.source_stats.frames_discarded_damaged, 0u);
+  EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
 }
 
 // 20 ms jitter alone with a jitter buffer that waits 40 ms: the reordering is
-// repaired, (nearly) every frame decided with the right free set. (Measured:
-// with 25 ms, 15 packets still came too late and 19% of the frames were lost
+// repaired, most frames decided, every one with the right free set.
+// (Measured before drop_damaged_frames, key frames every 30 frames: with a
+// 25 ms buffer 15 packets still came too late and 19% of the frames were lost
 // waiting for key frames; with the default 5 ms, 90%.)
 TEST_F(Faults, JitterIsRepairedByAJitterBufferLongerThanTheJitter) {
   HardDeadline deadline(std::chrono::seconds(60), "jitter test, 40 ms jitter buffer");
@@ -253,14 +258,17 @@ TEST_F(Faults, JitterIsRepairedByAJitterBufferLongerThanTheJitter) {
   faults.seed = 43;
   ingest::IngestParams in = loopback_params();
   in.jitter_latency_ms = 40;
-  const LinkRun l = run_link(dir_, "jitter 20 ms dup 2%, jitter buffer 40 ms", faults, in, 30);
+  const LinkRun l = run_link(dir_, "jitter 20 ms dup 2%, jitter buffer 40 ms", faults, in, 10);
   const pipeline::RunResult& r = l.live.result;
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(l.relay.reordered, 0u);
   expect_every_frame_accounted(r, l.live);
-  // Measured 240 of 270: the first GOP is lost when the stream's first
-  // packets arrive out of order (the jitter buffer starts at the first seen).
-  EXPECT_GE(l.check.records, rate_required(kFrames, 0.85));
+  // Measured 238-260 of 270 on a quiet machine (key frames every 10 frames):
+  // the first GOP can be lost when the stream's first packets arrive out of
+  // order, and a packet the loaded relay delays past the 40 ms costs the rest
+  // of its GOP (drop_damaged_frames). On a busy machine such late packets
+  // multiply (one run: 261 late, 189 decided), hence only 60% asserted.
+  EXPECT_GE(l.check.records, rate_required(kFrames, 0.6));
   EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
 }
 

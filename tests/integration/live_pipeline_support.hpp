@@ -19,6 +19,7 @@
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::testing {
 
@@ -75,7 +76,7 @@ inline int stream_layouts(ingest::RtpSender& sender, scene::ObstacleScene& scene
   int pushed = 0;
   for (int i = first; i < first + count; ++i) {
     scene.render(static_cast<std::uint64_t>(i), f);
-    if (!sender.push({f.data, f.cols, f.rows, static_cast<std::ptrdiff_t>(f.step)}, (i - first) * period_ns,
+    if (!sender.push(vision::gray_view_of(f), (i - first) * period_ns,
                      ingest::unix_to_ntp_ns(base_unix_ns + i * 1'000'000LL))) {
       break;
     }

@@ -36,6 +36,7 @@ struct IngestParams {
   bool jitter_drop_on_latency = false;
   bool jitter_do_lost = true;
   bool wait_for_keyframe = true;
+  bool drop_damaged_frames = true;
   int decoder_threads = 1;
   int decoder_max_errors = -1;
   bool output_corrupt = false;
@@ -76,6 +77,10 @@ struct IngestParams {
     v.flag("wait_for_keyframe", wait_for_keyframe,
            "After packet loss the H.264 depayloader waits for the next key frame instead of passing a damaged "
            "stream to the decoder");
+    v.flag("drop_damaged_frames", drop_damaged_frames,
+           "RTP: after a lost packet, discard decoded frames until a key frame that followed no further loss "
+           "(the decoder conceals a missing slice silently, and a concealed frame can show a wrong free set); "
+           "counted as discarded_damaged");
     v.integer("decoder_threads", decoder_threads, {0, 64}, "threads",
               "avdec_h264 max-threads with thread-type=slice (live); 0 = one per core. Frame threading is never "
               "used live: it delays every frame by one frame per thread");

@@ -12,6 +12,7 @@ struct SourceStats {
   std::uint64_t frames_pulled = 0;        // handed to the callback
   std::uint64_t frames_reached_sink = 0;  // decoded frames that arrived at the appsink
   std::uint64_t frames_dropped_at_sink = 0;  // reached the sink but never pulled (live drop=true, or left at stop)
+  std::uint64_t frames_discarded_damaged = 0;  // decoded after a packet loss, before an intact key frame
   std::uint64_t caps_changes = 0;         // size or format changed mid-stream
   std::uint64_t bus_errors = 0;
   std::uint64_t warnings = 0;             // every bus warning (includes decoder and jitter buffer ones)

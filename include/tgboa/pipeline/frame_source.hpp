@@ -36,6 +36,7 @@ struct SourceStats {
   std::uint64_t packets_late = 0;
   std::uint64_t packets_duplicate = 0;
   std::uint64_t frames_dropped_at_sink = 0;  // decoded but never pulled (live appsink drop)
+  std::uint64_t frames_discarded_damaged = 0;  // decoded after a packet loss, before an intact key frame
   std::uint64_t invalid_packets = 0;         // not RTP, or another payload type / SSRC
 };
 
