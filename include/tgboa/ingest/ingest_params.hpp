@@ -78,8 +78,8 @@ struct IngestParams {
            "After packet loss the H.264 depayloader waits for the next key frame instead of passing a damaged "
            "stream to the decoder");
     v.flag("drop_damaged_frames", drop_damaged_frames,
-           "RTP: after a lost packet, discard decoded frames until a key frame that followed no further loss "
-           "(the decoder conceals a missing slice silently, and a concealed frame can show a wrong free set); "
+           "RTP: after a lost packet, withhold frames from the decoder until a key frame that followed no further "
+           "loss (the decoder conceals a missing slice silently, and a concealed frame can show a wrong free set); "
            "counted as discarded_damaged");
     v.integer("decoder_threads", decoder_threads, {0, 64}, "threads",
               "avdec_h264 max-threads with thread-type=slice (live); 0 = one per core. Frame threading is never "
