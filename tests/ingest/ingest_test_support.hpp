@@ -39,6 +39,14 @@ inline constexpr bool kUnderTsan = true;
 inline constexpr bool kUnderTsan = false;
 #endif
 
+// Under ASan (+UBSan) every stage runs a few times slower: on the two shared
+// cores a live 90 fps stream then finds no free slot now and then.
+#if defined(__SANITIZE_ADDRESS__)
+inline constexpr bool kUnderAsan = true;
+#else
+inline constexpr bool kUnderAsan = false;
+#endif
+
 // Frames that must arrive of `sent`: `fraction` of them, none under TSan.
 inline std::size_t required_frames(int sent, double fraction) {
   if (kUnderTsan) return 0;

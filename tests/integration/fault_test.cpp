@@ -49,11 +49,7 @@ constexpr int kFrames = 270;  // 3 s at 90 fps
 // of the garbage-flood frames, 51% through 20 ms jitter), so the rate
 // expectations are relaxed there as they are under TSan; every frame that
 // arrives is still checked.
-#if defined(__SANITIZE_ADDRESS__)
-inline constexpr bool kUnderAsan = true;
-#else
-inline constexpr bool kUnderAsan = false;
-#endif
+using ingest::testing::kUnderAsan;
 std::size_t rate_required(int sent, double fraction) {
   return required_frames(sent, kUnderAsan ? fraction / 2 : fraction);
 }
