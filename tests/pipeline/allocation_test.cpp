@@ -57,6 +57,12 @@ std::vector<cv::Mat> frames() {
           testing::frame_with_objects_in(grid, {1, 8}, 3), testing::random_object_frame(640, 480, 9, 4)};
 }
 
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kUnderTsan = true;
+#else
+constexpr bool kUnderTsan = false;
+#endif
+
 void expect_no_allocations(bool live) {
   const std::string dir = testing::make_temp_dir("alloc");
   PipelineConfig c;
@@ -71,7 +77,11 @@ void expect_no_allocations(bool live) {
   CountingSource source(frames(), 200, 600, live);
   const RunResult r = run_pipeline(c, source);
   std::filesystem::remove_all(dir);
-  ASSERT_GE(r.frames_planned, 790u);
+  // Live, a frame that finds no free slot is dropped by design; under TSan
+  // beside other tests the stages are slow enough that about half are (CI:
+  // 388 of 800). The allocation window counts what the source emitted, so
+  // it still covers 600 frames; enough of them must have gone through.
+  ASSERT_GE(r.frames_planned, live && kUnderTsan ? 200u : 790u);
   EXPECT_EQ(source.allocations(), 0u) << "heap allocations while 600 frames went through the "
                                       << (live ? "live" : "lock-step") << " pipeline";
 }
