@@ -111,7 +111,7 @@ struct VideoSource::Impl {
   int candidate_packets = 0;
   std::int64_t locked_seen_ns = 0;       // last packet of the locked SSRC
   int locked_since_candidate = 0;        // packets of the locked SSRC since the candidate appeared
-  int passed_unlocked = 0;               // JPEG: packets passed before the first lock
+  bool passed_unlocked = false;          // JPEG: packets passed before the first lock
   bool mixed_unlocked = false;           // JPEG: ... and they came from more than one SSRC
 
   // Damaged-frame filter (drop_damaged_frames). Written by the jitter
@@ -195,7 +195,7 @@ struct VideoSource::Impl {
   // drop_damaged_frames, withholds what a packet loss may have damaged.
   // libav conceals a missing slice without flagging the frame, and a
   // concealed frame can show an obstacle where there is none or hide one
-  // (measured: 11 of 30 decided frames with wrong free sets at 5% loss). An
+  // (measured at 5% loss: 11-18 of 30-42 decided frames with wrong free sets). An
   // access unit is suspect when a loss was marked since the previous one,
   // and so is every one after it until a key frame with no new mark: the
   // decoder restarts from an intact key frame and nothing decoded from damaged
@@ -276,10 +276,9 @@ struct VideoSource::Impl {
     }
     const guint pt = gst_rtp_buffer_get_payload_type(&rtp);
     const guint32 packet_ssrc = gst_rtp_buffer_get_ssrc(&rtp);
-    const bool key_frame_start =
-        self->params.codec == Codec::kH264 &&
-        opens_h264_key_frame(static_cast<const guint8*>(gst_rtp_buffer_get_payload(&rtp)),
-                             gst_rtp_buffer_get_payload_len(&rtp));
+    const bool h264 = self->params.codec == Codec::kH264;
+    const bool key_frame_start = h264 && opens_h264_key_frame(static_cast<const guint8*>(gst_rtp_buffer_get_payload(&rtp)),
+                                                              gst_rtp_buffer_get_payload_len(&rtp));
     gst_rtp_buffer_unmap(&rtp);
     if (pt != self->expected_pt) {
       self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
@@ -298,7 +297,6 @@ struct VideoSource::Impl {
       self->candidate_packets = 1;
       self->locked_since_candidate = 0;
     }
-    const bool h264 = self->params.codec == Codec::kH264;
     const bool locked_silent = now_ns - self->locked_seen_ns >= kSsrcSwitchSilenceNs;
     const bool outnumbers =
         self->candidate_packets >= 64 && self->candidate_packets > 4 * self->locked_since_candidate;
@@ -326,8 +324,8 @@ struct VideoSource::Impl {
     if (!self->ssrc_locked && !h264) {
       // JPEG before the first lock: the start of the stream is never dropped.
       // Another SSRC's packets may get in too; locking flushes them out.
-      if (self->candidate_packets == 1 && self->passed_unlocked > 0) self->mixed_unlocked = true;
-      ++self->passed_unlocked;
+      if (self->candidate_packets == 1 && self->passed_unlocked) self->mixed_unlocked = true;
+      self->passed_unlocked = true;
       return GST_PAD_PROBE_OK;
     }
     self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
@@ -623,7 +621,7 @@ Status VideoSource::run(FrameCallback on_frame) {
       s.ssrc_locked = false;  // the streaming thread has stopped: a new run learns the SSRC again
       s.candidate_packets = 0;
       s.locked_since_candidate = 0;
-      s.passed_unlocked = 0;
+      s.passed_unlocked = false;
       s.mixed_unlocked = false;
       s.last_seq.store(-1, std::memory_order_relaxed);
       s.loss_marks_seen = s.loss_marks.load(std::memory_order_relaxed);

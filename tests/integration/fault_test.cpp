@@ -234,8 +234,8 @@ TEST_F(Faults, LossJitterAndDuplicationKeepThePipelineRunningAndAreReported) {
   }
   EXPECT_EQ(l.check.records, r.frames_planned) << "every decided frame carries its stamp";
   // x264 zerolatency cuts frames into slices and avdec_h264 conceals a
-  // missing one without flagging the frame: before drop_damaged_frames, 11 of
-  // 30 decided frames had wrong free sets. Now what a loss may have damaged
+  // missing one without flagging the frame: before drop_damaged_frames, 11-18
+  // of 30-42 decided frames had wrong free sets. Now what a loss may have damaged
   // never reaches the detector.
   EXPECT_GT(r.source_stats.frames_discarded_damaged, 0u);
   EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
