@@ -277,8 +277,8 @@ struct VideoSource::Impl {
     const guint pt = gst_rtp_buffer_get_payload_type(&rtp);
     const guint32 packet_ssrc = gst_rtp_buffer_get_ssrc(&rtp);
     const bool h264 = self->params.codec == Codec::kH264;
-    const bool key_frame_start = h264 && opens_h264_key_frame(static_cast<const guint8*>(gst_rtp_buffer_get_payload(&rtp)),
-                                                              gst_rtp_buffer_get_payload_len(&rtp));
+    const auto* payload = static_cast<const guint8*>(gst_rtp_buffer_get_payload(&rtp));
+    const bool key_frame_start = h264 && opens_h264_key_frame(payload, gst_rtp_buffer_get_payload_len(&rtp));
     gst_rtp_buffer_unmap(&rtp);
     if (pt != self->expected_pt) {
       self->rtp_foreign.fetch_add(1, std::memory_order_relaxed);
