@@ -91,7 +91,10 @@ BacksteppingController::Output BacksteppingController::compute(const dynamics::S
   bool z_speed_limited = false;
   const double z_2d = clamp_abs(ref.velocity_m_s.z() - k.z1.k_per_s * e_z1 - k.z1.k0_per_s2 * i_.z1,
                                 k.max_vertical_speed_m_s, z_speed_limited);
-  // (18); a clamped z_2d is constant, so only the feed-forward remains.
+  // (18). While the speed limit holds z_2d, its gain terms are dropped (they
+  // differentiate what the clamp cut off) and only the reference's
+  // acceleration is fed forward: 0 for step references, the derivative of
+  // the constant clamped value (docs/paper-notes.md C15).
   const double z_2d_dot = z_speed_limited ? ref.acceleration_m_s2.z()
                                           : ref.acceleration_m_s2.z() -
                                                 k.z1.k_per_s * (v.z() - ref.velocity_m_s.z()) -
@@ -113,6 +116,8 @@ BacksteppingController::Output BacksteppingController::compute(const dynamics::S
   double y_2d_dot = ref.acceleration_m_s2.y() - k.y1.k_per_s * (v.y() - ref.velocity_m_s.y()) - k.y1.k0_per_s2 * e_y1;
   const double speed_d = std::hypot(x_2d, y_2d);
   const bool xy_speed_limited = speed_d > k.max_horizontal_speed_m_s;
+  // (25), (36), and while the speed limit holds (x_2d, y_2d) only the
+  // reference's acceleration is fed forward, as for z (paper-notes C15).
   if (xy_speed_limited) {
     const double scale = k.max_horizontal_speed_m_s / speed_d;
     x_2d *= scale;

@@ -20,8 +20,10 @@ std::string fmt_vec(const Eigen::Vector3d& v) {
   return "t(" + format_metres(v.x()) + ", " + format_metres(v.y()) + ", " + format_metres(v.z()) + ")";
 }
 
-// Tables 3-5 as printed (R8's parametric z in Table 4 has a sign typo; its
-// vector equation, used here, says -0.613).
+// The vectors of Tables 3-5, with two departures from the print: Table 3 has
+// no R8 row although Section 3.1 says R2-R8 are free, so R8 is added here with
+// the vector Table 4 prints for it; and Table 4's R8 parametric and symmetric
+// columns drop the sign of z, so its vector column (-0.613) is used.
 const Table kTable3 = {{2, {10, -2.4, 0.613}}, {3, {10, -2.4, 1.838}}, {4, {10, -0.8, 1.838}},
                        {5, {10, 0.8, 1.838}},  {6, {10, 2.4, 1.838}},  {7, {10, 2.4, 0.613}},
                        {8, {10, 2.4, -0.613}}};

@@ -8,7 +8,9 @@
 //
 // with F_i = b w_i^2. This is (10) with the paper's u2/u3 swap resolved the way
 // sections 2.4.3-2.4.4 use them (u2 rolls, u3 pitches), and c multiplying
-// w_i^2 (Table 2's unit for c) instead of F_i; see docs/paper-notes.md.
+// w_i^2 instead of F_i: Table 2's unit for c is per squared rotor speed, read
+// as N m s^2/rad^2 (the printed N s^2 rad^-2 lacks the metre); see
+// docs/paper-notes.md M6, M14.
 // Rotor positions in the body frame (FLU): 1 at -x, 2 at -y, 3 at +x, 4 at +y;
 // rotors 1 and 3 spin about +z, 2 and 4 about -z.
 

@@ -27,7 +27,12 @@ struct VehicleParams {
   double jz_kg_m2 = 14.39e-3;
   double jr_kg_m2 = 104e-6;
   double gravity_m_s2 = 9.81;
+  // b: Table 2 prints no unit; F_i = b w_i^2 makes it N s^2/rad^2.
   double thrust_coeff_n_s2 = 52.5e-6;
+  // c: the yaw torque per squared rotor speed, N m s^2/rad^2. Table 2 prints
+  // N s^2 rad^-2, a force per squared speed, without the metre; (10) and the
+  // text use c only for the drag torque, so it is read as a torque
+  // coefficient (docs/paper-notes.md M6, M14).
   double drag_coeff_n_m_s2 = 1.15e-6;
   // Not in the paper. 246 rad/s hovers; 400 rad/s gives a thrust/weight ratio of 2.6.
   double rotor_speed_min_rad_s = 0.0;

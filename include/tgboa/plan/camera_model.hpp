@@ -1,8 +1,10 @@
 #pragma once
-// The pinhole model of DESIGN.md: a pixel (u, v) of a region centre maps to
-// the target point (d, -(u - cx) d / fx, -(v - cy) d / fy) in the body frame
-// (FLU: x forward along the optical axis, y left, z up). With the paper's
-// intrinsics and d = 10 m this reproduces every vector of Tables 3-5.
+// The pinhole model of docs/design.md (Geometry): a pixel (u, v) of a region
+// centre maps to the target point (d, -(u - cx) d / fx, -(v - cy) d / fy) in
+// the body frame (FLU: x forward along the optical axis, y left, z up). The
+// paper gives no intrinsics; the defaults are fitted to its tables:
+// fx = 1000 px, fy = 979.59 px, (cx, cy) the image centre and d = 10 m
+// reproduce every vector of Tables 3-5.
 
 #include <Eigen/Core>
 

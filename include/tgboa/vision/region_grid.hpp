@@ -2,12 +2,15 @@
 // The regions of the paper's Figure 3c, generalised to an R x C grid.
 //
 // The image is cut into grid_rows x grid_cols cells. R1 is the central block
-// (2 x 2 cells for an even side, 1 for an odd one). Every other cell is a
-// region of its own, numbered ring by ring outwards from R1, each ring
+// (2 x 2 cells for an even side, 1 for an odd one). The paper says R1 is
+// "assigned concerning the UAV size" without giving a size; here it is fixed
+// by the grid (for 4 x 4, half the image in each direction, which Tables 3-5
+// require) and does not depend on the vehicle. Every other cell is a region
+// of its own, numbered ring by ring outwards from R1, each ring
 // counter-clockwise in the image starting just right of centre. For the
-// default 4 x 4 grid this is DESIGN.md's table: R2 (1,3), R3 (0,3), R4 (0,2),
-// R5 (0,1), R6 (0,0), R7 (1,0), R8 (2,0), R9 (3,0), R10 (3,1), R11 (3,2),
-// R12 (3,3), R13 (2,3) in (row, col).
+// default 4 x 4 grid this is the numbering of docs/design.md (Geometry):
+// R2 (1,3), R3 (0,3), R4 (0,2), R5 (0,1), R6 (0,0), R7 (1,0), R8 (2,0),
+// R9 (3,0), R10 (3,1), R11 (3,2), R12 (3,3), R13 (2,3) in (row, col).
 //
 // Cell boundaries are floor(i * W / C) and floor(j * H / R), so any frame size
 // is covered exactly once. Immutable after construction: any thread may read.
