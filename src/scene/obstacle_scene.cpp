@@ -7,7 +7,7 @@
 namespace tgboa::scene {
 
 namespace {
-// Cell rectangle of a region id in the 4x4 grid (DESIGN.md numbering).
+// Cell rectangle of a region id in the 4x4 grid (numbering of docs/design.md).
 cv::Rect region_rect(int id, int w, int h) {
   static constexpr int kCell[14][2] = {{0, 0}, {-1, -1}, {1, 3}, {0, 3}, {0, 2}, {0, 1}, {0, 0}, {1, 0},
                                        {2, 0}, {3, 0},   {3, 1}, {3, 2}, {3, 3}, {2, 3}};

@@ -3,8 +3,8 @@
 // recording: filesrc ! matroskademux ! h264parse ! avdec_h264 (libav's
 // default threading) ! videoconvert ! video/x-raw,format=BGR ! appsink.
 // Exists for `tgboa bench`, which times it beside our Y-plane path; the
-// real-time pipeline never converts to BGR (DESIGN.md). This header does not
-// include GStreamer (pimpl).
+// real-time pipeline never converts to BGR (docs/design.md, Data flow). This
+// header does not include GStreamer (pimpl).
 //
 // Threads: open(), next(), the destructor and moves from one thread (the
 // caller's). GStreamer demuxes and decodes on its own streaming threads, at

@@ -1,6 +1,6 @@
 #pragma once
-// Which free region to fly to. The paper does not say; this is DESIGN.md's
-// documented policy (docs/selection.md), deterministic:
+// Which free region to fly to. The paper does not say; this is the policy of
+// docs/design.md, documented in docs/selection.md, deterministic:
 //
 //   cost_k = angle(v_k, goal)                                [rad]
 //          + clearance_weight_rad * blocked_neighbours_k / neighbours_k

@@ -23,7 +23,7 @@ struct SceneStyle {
 class ObstacleScene {
  public:
   // Layout mode: frame i shows layouts[(i / frames_per_layout) % n], each a
-  // list of region ids of the 4x4 grid to fill (DESIGN.md numbering).
+  // list of region ids of the 4x4 grid to fill (numbering of docs/design.md).
   static ObstacleScene layouts(int width_px, int height_px, std::vector<std::vector<int>> layouts,
                                int frames_per_layout, std::uint32_t seed, SceneStyle style = {});
   // Moving mode: `count` obstacles drifting and bouncing at up to
