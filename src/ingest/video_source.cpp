@@ -195,7 +195,7 @@ struct VideoSource::Impl {
   // drop_damaged_frames, withholds what a packet loss may have damaged.
   // libav conceals a missing slice without flagging the frame, and a
   // concealed frame can show an obstacle where there is none or hide one
-  // (measured at 5% loss: 11-18 of 30-42 decided frames with wrong free sets). An
+  // (docs/ingest.md, drop_damaged_frames, gives the measured rate). An
   // access unit is suspect when a loss was marked since the previous one,
   // and so is every one after it until a key frame with no new mark: the
   // decoder restarts from an intact key frame and nothing decoded from damaged

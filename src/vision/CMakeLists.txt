@@ -1,7 +1,8 @@
 add_library(tgboa_vision STATIC otsu.cpp components.cpp region_grid.cpp correlator.cpp)
 target_link_libraries(tgboa_vision PUBLIC tgboa_core)
 # GCC's -O2 uses the "very cheap" vectoriser cost model, which leaves the
-# per-pixel threshold loop scalar (it needs an epilogue); measured 3x slower.
+# per-pixel threshold loop scalar (it needs an epilogue); the dynamic model
+# vectorises it (BM_Otsu in bench/vision_bench.cpp shows the difference).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(tgboa_vision PRIVATE -fvect-cost-model=dynamic)
 endif()

@@ -1,4 +1,4 @@
-# The simulated world a camera sees (issue 5): obstacles, world files, the
+# The simulated world a camera sees (tgboa demo's closed loop): obstacles, world files, the
 # seeded generator and the renderer. Plain code, no threads or I/O beyond
 # reading a world file.
 add_library(tgboa_world STATIC obstacle.cpp world.cpp world_file.cpp world_generator.cpp world_camera.cpp)
