@@ -47,6 +47,8 @@ tgboa_add_test(pipeline_test SOURCES pipeline/replan_policy_test.cpp pipeline/co
                pipeline/pipeline_test.cpp LIBS tgboa_pipeline LABELS pipeline)
 tgboa_add_test(stream_loss_test SOURCES pipeline/stream_loss_test.cpp LIBS tgboa_pipeline nlohmann_json::nlohmann_json
                LABELS pipeline)
+tgboa_add_test(failure_test SOURCES pipeline/failure_test.cpp LIBS tgboa_pipeline nlohmann_json::nlohmann_json
+               LABELS pipeline)
 tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgboa_pipeline tgboa_alloc_counter
                LABELS pipeline)
 tgboa_add_test(goal_planner_test SOURCES pipeline/goal_planner_test.cpp LIBS tgboa_pipeline LABELS unit)

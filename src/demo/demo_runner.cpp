@@ -7,6 +7,7 @@
 #include "tgboa/demo/camera_video.hpp"
 #include "tgboa/demo/world_frame_source.hpp"
 #include "tgboa/flight/closed_loop.hpp"
+#include "tgboa/pipeline/simulated_vehicle.hpp"
 
 namespace tgboa::demo {
 
@@ -15,12 +16,6 @@ namespace {
 double time_limit_for(const world::World& world, const FlightSettings& s) {
   return s.demo.time_limit_s > 0.0 ? s.demo.time_limit_s
                                    : default_time_limit_s(world, s.pipeline.reference.cruise_speed_m_s);
-}
-
-pipeline::VehicleSnapshot at_start(const world::World& world) {
-  pipeline::VehicleSnapshot v;
-  v.p_world_m = world.start_m;
-  return v;
 }
 
 }  // namespace
@@ -32,8 +27,11 @@ WorldFlight fly_world(const world::World& world, const FlightSettings& settings)
   config.simulation.initial_position_m = {world.start_m.x(), world.start_m.y(), world.start_m.z()};
   config.has_goal = true;
   config.goal_world_m = world.goal_m;
-  pipeline::VehicleFeedback feedback(at_start(world));
-  config.feedback = &feedback;
+  config.lock_step = settings.transport == Transport::kDirect;
+  // The vehicle's feedback is the closed loop's edge: the camera renders
+  // from the pose it reports, the plan thread aims from it.
+  pipeline::SimulatedVehicle vehicle(config);
+  pipeline::VehicleFeedback& feedback = vehicle.feedback();
 
   std::optional<CameraVideo> video;
   if (!settings.video_path.empty()) {
@@ -45,13 +43,15 @@ WorldFlight fly_world(const world::World& world, const FlightSettings& settings)
                  out.time_limit_s, settings.render_seed, video ? &*video : nullptr, settings.interrupt);
 
   if (settings.transport == Transport::kDirect) {
-    config.lock_step = true;
     WorldFrameSource source(view, feedback, settings.demo.fps_hz);
-    out.run = pipeline::run_pipeline(config, source);
-    if (!out.run.source_end.ok) out.error = out.run.source_end.message;
+    out.run = pipeline::run_pipeline(config, pipeline::PipelineParts{source, &vehicle, {}});
+    if (out.run.error) {
+      out.error = out.run.error->stage + ": " + out.run.error->what;
+    } else if (!out.run.source_end.ok) {
+      out.error = out.run.source_end.message;
+    }
   } else {
     if (!settings.make_rtp_source) throw std::invalid_argument("fly_world: RTP transport without a receiving source");
-    config.lock_step = false;
     std::unique_ptr<pipeline::FrameSource> receiver = settings.make_rtp_source();
     ingest::RtpSenderParams sender = settings.sender;
     sender.width_px = settings.width_px;
@@ -67,10 +67,11 @@ WorldFlight fly_world(const world::World& world, const FlightSettings& settings)
         receiver->stop();
       }
     });
-    out.run = pipeline::run_pipeline(config, *receiver);
+    out.run = pipeline::run_pipeline(config, pipeline::PipelineParts{*receiver, &vehicle, {}});
     streamer.stop();  // the receiver ended on its own (error): stop streaming too
     streaming.join();
     out.error = stream_error;
+    if (out.error.empty() && out.run.error) out.error = out.run.error->stage + ": " + out.run.error->what;
     if (out.error.empty() && !out.run.source_end.ok) out.error = out.run.source_end.message;
   }
   if (video) {

@@ -52,8 +52,10 @@ pipeline::SourceEnd WorldFrameSource::run(pipeline::FrameSink& sink) {
   pipeline::VehicleSnapshot v = feedback_.latest();
   for (std::uint64_t k = 0;; ++k) {
     if (k > 0) {
-      // Frame k shows the world from where the plan of frame k-1 left the vehicle.
-      while (!feedback_.wait_applied(k - 1, std::chrono::milliseconds(50), v)) {
+      // Frame k shows the world from where the vehicle is once every earlier
+      // frame is settled: the plan of frame k-1 applied (or, had ingest
+      // rejected it, from the state the last plan left).
+      while (!feedback_.wait_settled(k, std::chrono::milliseconds(50), v)) {
         if (stop_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
         if (feedback_.closed()) return {false, false, "world camera: the control thread ended early"};
       }

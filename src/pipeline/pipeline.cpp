@@ -1,27 +1,19 @@
 #include "tgboa/pipeline/pipeline.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
-#include <sys/resource.h>
-#include <time.h>
-
 #include <atomic>
-#include <cerrno>
-#include <cmath>
-#include <cstring>
+#include <exception>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <thread>
 #include <vector>
 
 #include "tgboa/core/clock.hpp"
 #include "tgboa/core/spsc_ring.hpp"
-#include "tgboa/flight/closed_loop.hpp"
-#include "tgboa/pipeline/control_loop.hpp"
 #include "tgboa/pipeline/frame_slot.hpp"
 #include "tgboa/pipeline/goal_planner.hpp"
 #include "tgboa/pipeline/plan_message.hpp"
+#include "tgboa/pipeline/simulated_vehicle.hpp"
 #include "tgboa/plan/trajectory_planner.hpp"
 #include "tgboa/vision/otsu.hpp"
 
@@ -31,13 +23,6 @@ namespace {
 
 using Ring = core::SpscRing<SlotIndex>;
 constexpr auto kPopTimeout = std::chrono::milliseconds(50);
-
-double process_cpu_s() {
-  rusage ru{};
-  getrusage(RUSAGE_SELF, &ru);
-  return static_cast<double>(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
-         static_cast<double>(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec) / 1e6;
-}
 
 // The region grid (and for the plan stage the planner) of the current frame
 // size; rebuilt, with one allocation, only when the size changes.
@@ -70,8 +55,10 @@ class GridCache {
 
 // Everything the threads share. Rings are created before any thread starts.
 struct Shared {
-  explicit Shared(const PipelineConfig& c)
+  Shared(const PipelineConfig& c, FrameSource& src, Vehicle& v)
       : config(c),
+        source(src),
+        vehicle(v),
         pool(static_cast<std::size_t>(c.pipeline.pool_frames)),
         free_slots(pool.size(), core::FullPolicy::kBlock),
         to_binarize(pool.size() + 1, c.lock_step ? core::FullPolicy::kBlock : core::FullPolicy::kDropNewest),
@@ -82,6 +69,8 @@ struct Shared {
                 c.lock_step ? core::FullPolicy::kBlock : core::FullPolicy::kDropNewest) {}
 
   const PipelineConfig& config;
+  FrameSource& source;
+  Vehicle& vehicle;
   std::vector<FrameSlot> pool;
   // Slot ownership travels: free_slots (plan -> ingest), then down the chain.
   // Every chain ring holds the whole pool plus the end marker, so it cannot
@@ -105,7 +94,50 @@ struct Shared {
   auto keep_waiting() const {
     return [this] { return !abort.load(std::memory_order_relaxed); };
   }
+
+  // Any thread: the first failure wins; every failure stops the run (the
+  // source returns from run(), waits on the feedback end, stages return at
+  // their next ring timeout).
+  void fail(const char* stage, const char* what) noexcept {
+    {
+      std::lock_guard lock(error_mutex);
+      if (!error) {
+        try {
+          error = RunError{stage, (what != nullptr && *what != '\0') ? what : "unknown error"};
+        } catch (...) {
+          // Out of memory while recording the message: the abort below still stops the run.
+        }
+      }
+    }
+    stop_all();
+  }
+  void stop_all() noexcept {
+    abort.store(true, std::memory_order_relaxed);
+    source.stop();
+    try {
+      vehicle.feedback().close();
+    } catch (...) {
+      // close() locks a mutex; a failure to lock cannot be acted on here, and
+      // every waiter also polls the abort flag.
+    }
+  }
+
+  std::mutex error_mutex;
+  std::optional<RunError> error;
+  const std::vector<FrameObserver*>* observers = nullptr;
 };
+
+// Runs a stage's body; an exception is the run's failure, never std::terminate.
+template <class Body>
+void guarded(Shared& s, const char* stage, Body&& body) noexcept {
+  try {
+    body();
+  } catch (const std::exception& e) {
+    s.fail(stage, e.what());
+  } catch (...) {
+    s.fail(stage, "non-standard exception");
+  }
+}
 
 // The ingest thread's sink: copies the luma plane into a free slot.
 class IngestSink final : public FrameSink {
@@ -113,14 +145,17 @@ class IngestSink final : public FrameSink {
   IngestSink(Shared& s, bool live) : s_(s), live_(live) {}
 
   bool on_frame(const SourceFrame& f) noexcept override {
-    // A frame with fewer pixels than grid cells has no regions (RegionGrid
-    // would throw in a stage thread): counted and skipped, the stream goes on.
+    if (s_.abort.load(std::memory_order_relaxed)) return false;
+    const std::uint64_t seq = s_.frames_in.fetch_add(1, std::memory_order_relaxed);
+    // A frame with fewer pixels than grid cells has no regions: bad input of
+    // a live stream, counted and skipped; the stream goes on. In lock-step the
+    // frame is settled at once, so a closed-loop source never waits for it.
     if (f.y.empty() || f.y.width_px < s_.config.vision.grid_cols || f.y.height_px < s_.config.vision.grid_rows ||
         f.y.stride_bytes < f.y.width_px) {
       s_.rejected.fetch_add(1, std::memory_order_relaxed);
+      if (!live_) settle_unplanned();
       return !s_.abort.load(std::memory_order_relaxed);
     }
-    const std::uint64_t seq = s_.frames_in.fetch_add(1, std::memory_order_relaxed);
     SlotIndex idx = 0;
     if (live_) {
       if (!s_.free_slots.try_pop(idx)) {
@@ -154,6 +189,14 @@ class IngestSink final : public FrameSink {
   }
 
  private:
+  void settle_unplanned() noexcept {
+    try {
+      s_.vehicle.feedback().settle_unplanned();
+    } catch (const std::system_error& e) {
+      s_.fail("ingest", e.what());
+    }
+  }
+
   Shared& s_;
   bool live_;
 };
@@ -180,8 +223,9 @@ void stage_loop(Shared& s, Ring& in, Ring* out, Work&& work) {
 void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
   GridCache cache(s.config.vision, s.config.plan, s.config.camera);
   GoalPlanner goal_planner(s.config.pipeline, s.config.plan, s.config.forced_region, s.config.goal_world_m);
-  // Aiming at the goal needs the vehicle's pose; without feedback the paper's open-loop plan is flown.
-  const bool aim = s.config.has_goal && s.config.feedback != nullptr;
+  // Aiming at the goal needs the vehicle's pose; without a goal the paper's open-loop plan is flown.
+  const bool aim = s.config.has_goal;
+  const std::vector<FrameObserver*>& observers = *s.observers;
   std::optional<VehicleSnapshot> vehicle;
   stage_loop(s, s.to_plan, nullptr, [&](FrameSlot& slot, SlotIndex idx) {
     const int w = slot.gray.width_px();
@@ -189,7 +233,7 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     // Both of this frame's size: rebuilt together when the size changes.
     plan::TrajectoryPlanner& planner = cache.planner(w, h);
     const vision::RegionGrid& grid = cache.grid(w, h);
-    if (aim) vehicle = s.config.feedback->latest();
+    if (aim) vehicle = s.vehicle.feedback().latest();
     const GoalPlanner::Decision d = goal_planner.update(slot.occupancy, planner, grid, vehicle, slot.pts_ns);
 
     PlanMessage msg;
@@ -226,159 +270,68 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     }
     telemetry.emit(r);
     s.free_slots.push(idx, s.keep_waiting());
+    for (FrameObserver* o : observers) o->on_frame(r);
   });
   PlanMessage end;
   end.end_of_stream = true;
   s.mailbox.push_wait(end, s.keep_waiting());
 }
 
-void try_realtime(const PipelineParams& p, ControlStats& stats) {
-  std::string note;
-  if (p.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-      stats.memory_locked = true;
-    } else {
-      note += std::string("mlockall not permitted (") + std::strerror(errno) + ")";
+
+// The stage threads of one run: joined on every path out of run_pipeline();
+// on an early exit (an exception in the main thread) the run is stopped first.
+class StageThreads {
+ public:
+  explicit StageThreads(Shared& s) : s_(s) {}
+  StageThreads(const StageThreads&) = delete;
+  StageThreads& operator=(const StageThreads&) = delete;
+  ~StageThreads() {
+    if (!threads_.empty()) {
+      s_.stop_all();
+      join();
     }
   }
-  if (p.realtime_priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = p.realtime_priority;
-    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    if (rc == 0) {
-      stats.realtime_scheduling = true;
-    } else {
-      note += std::string(note.empty() ? "" : "; ") + "SCHED_FIFO not permitted (" + std::strerror(rc) + ")";
-    }
+  template <class Body>
+  void start(const char* stage, Body&& body) {
+    threads_.emplace_back([this, stage, b = std::forward<Body>(body)]() mutable { guarded(s_, stage, b); });
   }
-  stats.scheduling_note = note;
-}
-
-void add_ns(timespec& ts, std::int64_t ns) {
-  ts.tv_nsec += static_cast<long>(ns % 1'000'000'000);
-  ts.tv_sec += static_cast<time_t>(ns / 1'000'000'000);
-  if (ts.tv_nsec >= 1'000'000'000) {
-    ts.tv_nsec -= 1'000'000'000;
-    ++ts.tv_sec;
+  void join() noexcept {
+    for (std::thread& t : threads_) t.join();
+    threads_.clear();
   }
-}
 
-std::int64_t to_ns(const timespec& ts) { return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec; }
-
-VehicleSnapshot snapshot_of(const ControlLoop& loop) noexcept {
-  const flight::ClosedLoop& c = loop.closed_loop();
-  VehicleSnapshot v;
-  v.t_s = c.time_s();
-  v.p_world_m = c.state().position_m();
-  v.v_world_m_s = c.state().velocity_m_s();
-  v.euler_rad = c.state().euler_rad();
-  v.mode = loop.mode();
-  v.region = loop.flown_region();
-  return v;
-}
-
-// Live: absolute-deadline loop at control_rate_hz. Simulated time is wall
-// time since start; a late wake-up is followed by immediate catch-up steps
-// (the next deadline is already due), so physics never drifts from real time.
-void control_thread_live(Shared& s, ControlLoop& loop, ControlStats& stats) {
-  try_realtime(s.config.pipeline, stats);
-  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / s.config.pipeline.control_rate_hz));
-  const auto stale_ns = static_cast<std::int64_t>(s.config.pipeline.stale_timeout_ms * 1e6);
-  const auto failsafe_ns = static_cast<std::int64_t>(s.config.pipeline.failsafe_timeout_ms * 1e6);
-  const bool land = s.config.pipeline.failsafe == FailsafeAction::kLand;
-  timespec deadline{};
-  clock_gettime(CLOCK_MONOTONIC, &deadline);
-  std::int64_t last_plan_ns = to_ns(deadline);
-  bool had_plan = false;
-  for (;;) {
-    add_ns(deadline, period_ns);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
-    }
-    const std::int64_t now = core::monotonic_ns();
-    const std::int64_t lateness = now - to_ns(deadline);
-    stats.wake_lateness.record_ns(lateness);
-    if (lateness > period_ns) ++stats.overruns;
-
-    PlanMessage msg;
-    bool fresh = false;
-    bool end = false;
-    PlanMessage newest;
-    while (s.mailbox.try_pop(msg)) {
-      if (msg.end_of_stream) {
-        end = true;
-        break;
-      }
-      if (fresh) ++stats.plans_superseded;
-      newest = msg;
-      fresh = true;
-      ++stats.plans_received;
-    }
-    if (fresh) {
-      loop.apply(newest);
-      last_plan_ns = now;
-      had_plan = true;
-    } else if (had_plan && now - last_plan_ns > failsafe_ns && loop.mode() != FlightMode::kFailsafe) {
-      loop.mark_failsafe(land, s.config.pipeline.land_speed_m_s);
-      ++stats.failsafe_activations;
-    } else if (had_plan && now - last_plan_ns > stale_ns && loop.mode() != FlightMode::kStale &&
-               loop.mode() != FlightMode::kFailsafe) {
-      loop.mark_stale();
-      ++stats.stale_periods;
-    }
-    loop.step();
-    if (s.config.feedback != nullptr) s.config.feedback->publish(snapshot_of(loop));
-    if (end || s.abort.load(std::memory_order_relaxed)) return;
-  }
-}
-
-// Lock-step: each plan is applied at its frame's PTS (relative to the first
-// frame); the physics is stepped up to that instant first. No clock is read,
-// so the flight is a pure function of the frames.
-void control_thread_lock_step(Shared& s, ControlLoop& loop, ControlStats& stats) {
-  bool first = true;
-  std::int64_t pts0 = 0;
-  const double step_s = loop.closed_loop().step_s();
-  for (;;) {
-    PlanMessage msg;
-    if (!s.mailbox.pop(msg, kPopTimeout)) {
-      if (s.abort.load(std::memory_order_relaxed)) return;
-      continue;
-    }
-    if (msg.end_of_stream) return;
-    ++stats.plans_received;
-    if (first) {
-      pts0 = msg.pts_ns;
-      first = false;
-    }
-    const double t_frame_s = static_cast<double>(msg.pts_ns - pts0) / 1e9;
-    while (loop.closed_loop().time_s() + 0.5 * step_s <= t_frame_s) loop.step();
-    loop.apply(msg);
-    if (s.config.feedback != nullptr) {
-      VehicleSnapshot v = snapshot_of(loop);
-      v.applied_seq = msg.seq;
-      s.config.feedback->publish_applied(v);
-    }
-  }
-}
+ private:
+  Shared& s_;
+  std::vector<std::thread> threads_;
+};
 
 }  // namespace
 
 RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
+  SimulatedVehicle vehicle(config);
+  return run_pipeline(config, PipelineParts{source, &vehicle, {}});
+}
+
+RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts) {
+  std::optional<SimulatedVehicle> own_vehicle;
+  if (parts.vehicle == nullptr) own_vehicle.emplace(config);
+  Vehicle& vehicle = parts.vehicle != nullptr ? *parts.vehicle : *own_vehicle;
+  FrameSource& source = parts.source;
+
   RunResult result;
   result.source = source.describe();
+  result.vehicle = vehicle.describe();
   result.lock_step = config.lock_step;
 
   TelemetryWriter telemetry(config.telemetry, static_cast<std::size_t>(config.pipeline.telemetry_queue_capacity));
   auto plan_producer = telemetry.make_producer();
   auto control_producer = telemetry.make_producer();
 
-  Shared s(config);
+  Shared s(config, source, vehicle);
+  s.observers = &parts.observers;
   for (FrameSlot& slot : s.pool) slot.reserve(config.pipeline.max_width_px, config.pipeline.max_height_px);
   for (SlotIndex i = 0; i < s.pool.size(); ++i) s.free_slots.push(i, s.keep_waiting());
-
-  flight::ClosedLoop closed_loop(config.vehicle, config.simulation, config.control, config.reference);
-  ControlLoop control(closed_loop, config.pipeline.control_record_every, control_producer.get());
-  ControlStats& cstats = result.control;
+  PlanInbox inbox(s.mailbox, s.abort);
 
   vision::Binarizer binarizer(config.vision);
   vision::RegionCorrelator correlator(config.vision);
@@ -392,51 +345,55 @@ RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
            (note.empty() ? "" : "  " + note);
   });
   const std::int64_t t0 = core::monotonic_ns();
-  const double cpu0 = process_cpu_s();
+  const double cpu0 = core::process_cpu_s();
 
-  std::thread binarize_t([&] {
-    stage_loop(s, s.to_binarize, &s.to_label, [&](FrameSlot& slot, SlotIndex) {
-      slot.threshold = binarizer.process(slot.gray.view(), slot.mask);
-      slot.t.binarized_ns = core::monotonic_ns();
+  {
+    StageThreads threads(s);
+    threads.start("binarize", [&] {
+      stage_loop(s, s.to_binarize, &s.to_label, [&](FrameSlot& slot, SlotIndex) {
+        slot.threshold = binarizer.process(slot.gray.view(), slot.mask);
+        slot.t.binarized_ns = core::monotonic_ns();
+      });
     });
-  });
-  std::thread label_t([&] {
-    stage_loop(s, s.to_label, &s.to_correlate, [&](FrameSlot& slot, SlotIndex) {
-      slot.components = slot.labeller.process(slot.mask.view());
-      slot.t.labelled_ns = core::monotonic_ns();
+    threads.start("label", [&] {
+      stage_loop(s, s.to_label, &s.to_correlate, [&](FrameSlot& slot, SlotIndex) {
+        slot.components = slot.labeller.process(slot.mask.view());
+        slot.t.labelled_ns = core::monotonic_ns();
+      });
     });
-  });
-  std::thread correlate_t([&] {
-    GridCache cache(config.vision, config.plan, config.camera);
-    stage_loop(s, s.to_correlate, &s.to_plan, [&](FrameSlot& slot, SlotIndex) {
-      correlator.process(slot.components, cache.grid(slot.gray.width_px(), slot.gray.height_px()), slot.occupancy);
-      slot.t.correlated_ns = core::monotonic_ns();
+    threads.start("correlate", [&] {
+      GridCache cache(config.vision, config.plan, config.camera);
+      stage_loop(s, s.to_correlate, &s.to_plan, [&](FrameSlot& slot, SlotIndex) {
+        correlator.process(slot.components, cache.grid(slot.gray.width_px(), slot.gray.height_px()), slot.occupancy);
+        slot.t.correlated_ns = core::monotonic_ns();
+      });
     });
-  });
-  std::thread plan_t([&] { plan_thread(s, *plan_producer); });
-  std::thread control_t([&] {
-    if (config.lock_step) {
-      control_thread_lock_step(s, control, cstats);
-    } else {
-      control_thread_live(s, control, cstats);
+    threads.start("plan", [&] { plan_thread(s, *plan_producer); });
+    threads.start("vehicle", [&] {
+      vehicle.fly(inbox, control_producer.get());
+      // The plan stream ended (or the run stops): no more state will come.
+      vehicle.feedback().close();
+    });
+
+    // The ingest stage runs on this thread: the source calls the sink.
+    IngestSink sink(s, !config.lock_step && source.live());
+    guarded(s, "source", [&] { result.source_end = source.run(sink); });
+    {
+      std::lock_guard lock(s.error_mutex);
+      if (s.error && s.error->stage == "source") result.source_end = SourceEnd{false, false, s.error->what};
     }
-    if (config.feedback != nullptr) config.feedback->close();
-  });
-
-  // The ingest stage runs on this thread: the source calls the sink.
-  IngestSink sink(s, !config.lock_step && source.live());
-  result.source_end = source.run(sink);
-  s.to_binarize.push_wait(kEndOfStream, s.keep_waiting());
-
-  binarize_t.join();
-  label_t.join();
-  correlate_t.join();
-  plan_t.join();
-  control_t.join();
+    s.to_binarize.push_wait(kEndOfStream, s.keep_waiting());
+    threads.join();
+  }
   result.wall_s = static_cast<double>(core::monotonic_ns() - t0) / 1e9;
-  result.cpu_s = process_cpu_s() - cpu0;
+  result.cpu_s = core::process_cpu_s() - cpu0;
   telemetry.finish();
+  vehicle.feedback().close();
 
+  result.error = s.error;
+  if (result.error && result.source_end.ok && !result.source_end.end_of_stream) {
+    result.source_end.message = "stopped: " + result.error->stage + " failed";
+  }
   result.source_stats = source.stats();
   result.frames_in = s.frames_in.load();
   result.dropped_no_slot = s.dropped_no_slot.load();
@@ -449,17 +406,7 @@ RunResult run_pipeline(const PipelineConfig& config, FrameSource& source) {
   result.to_plan = {s.to_plan.pushed(), s.to_plan.dropped()};
   result.mailbox = {s.mailbox.pushed(), s.mailbox.dropped()};
   result.telemetry = telemetry.aggregates();
-  cstats.steps = control.steps();
-  cstats.replans = control.replans();
-  cstats.escapes = control.escapes();
-  cstats.landed_by_failsafe = control.landed_by_failsafe();
-  cstats.saturated_steps = control.saturated_steps();
-  cstats.peak_tilt_rad = control.peak_tilt_rad();
-  cstats.simulated_s = closed_loop.time_s();
-  cstats.final_state = closed_loop.state();
-  cstats.final_mode = to_string(control.mode());
-  cstats.final_region = control.flown_region();
-  cstats.diverged = closed_loop.diverged();
+  vehicle.report(result.control);
   return result;
 }
 

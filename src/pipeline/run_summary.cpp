@@ -25,6 +25,8 @@ nlohmann::json summary_json(const RunResult& r) {
   const double span_s = static_cast<double>(t.last_arrival_ns - t.first_arrival_ns) / 1e9;
   json j;
   j["source"] = r.source;
+  j["vehicle"] = r.vehicle;
+  if (r.error) j["error"] = {{"stage", r.error->stage}, {"what", r.error->what}};
   j["mode"] = r.lock_step ? "lock_step" : "live";
   j["source_end"] = {{"ok", r.source_end.ok}, {"end_of_stream", r.source_end.end_of_stream}, {"message", r.source_end.message}};
   j["frames"] = {{"received", r.frames_in},
@@ -94,7 +96,9 @@ std::string summary_text(const RunResult& r) {
   const auto& c = r.control;
   std::string s;
   auto out = std::back_inserter(s);
-  fmt::format_to(out, "source: {} ({})\n", r.source, r.lock_step ? "lock-step replay" : "live");
+  fmt::format_to(out, "source: {} ({}), vehicle: {}\n", r.source, r.lock_step ? "lock-step replay" : "live",
+                 r.vehicle);
+  if (r.error) fmt::format_to(out, "FAILED in stage {}: {}\n", r.error->stage, r.error->what);
   if (!r.source_end.ok) fmt::format_to(out, "source error: {}\n", r.source_end.message);
   fmt::format_to(out, "frames: received {}, processed {}, dropped {} (no free slot), decoder errors {}, lost packets {}",
                  r.frames_in, r.frames_planned, r.dropped_no_slot, r.source_stats.decoder_errors,

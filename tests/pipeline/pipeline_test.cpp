@@ -154,9 +154,15 @@ TEST_F(PipelineTest, FramesSmallerThanTheGridAreCountedAndSkipped) {
   MemoryFrameSource source(frames, 50, 500.0, /*live=*/false);
   const RunResult r = run_pipeline(test_config(dir_, /*lock_step=*/true), source);
   EXPECT_EQ(r.rejected_frames, 10u);  // every fifth frame
-  EXPECT_EQ(r.frames_in, 40u);
+  EXPECT_EQ(r.frames_in, 50u);        // every delivered frame has a seq and one fate
   EXPECT_EQ(r.frames_planned, 40u);
   EXPECT_TRUE(r.source_end.ok);
+  EXPECT_FALSE(r.error.has_value());
+  // Frame identity: the JSONL's seq is the delivery index, so the rejected
+  // frames (1, 6, 11, ...) are the gaps.
+  const auto lines = read_jsonl(dir_ + "/frames.jsonl");
+  ASSERT_EQ(lines.size(), 40u);
+  for (const auto& j : lines) EXPECT_NE(j["seq"].get<std::uint64_t>() % 5, 1u);
 }
 
 TEST_F(PipelineTest, UnwritableOutputFailsBeforeStarting) {

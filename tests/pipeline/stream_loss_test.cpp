@@ -1,4 +1,4 @@
-// Stream loss on the live pipeline (issue 7): a camera that goes silent
+// Stream loss on the live pipeline: a camera that goes silent
 // mid-flight. No frame for stale_timeout_ms -> the controller holds and the
 // state is `stale`; for failsafe_timeout_ms -> the failsafe (hold: resume
 // when frames return; land: descend to z = 0 and stay there). Reported in

@@ -5,7 +5,7 @@
 //
 // - WorldFrameSource: in-process, lock-step (the default). Frame k is
 //   rendered once the plan of frame k-1 has been applied, from the state at
-//   that instant (VehicleFeedback::wait_applied): a deterministic one-frame
+//   that instant (VehicleFeedback::wait_settled): a deterministic one-frame
 //   camera latency, so the same world and seed give the same flight, and a
 //   flight runs as fast as the pipeline (thousands of frames per second).
 // - WorldStreamer: real time over RTP. A thread renders at fps_hz from the

@@ -1,18 +1,27 @@
 #pragma once
-// The vehicle's state as the control thread last stepped it, for the two
-// readers of a closed-loop flight: the frame source that renders what the
-// camera sees from that pose (tgboa demo), and the plan thread that aims at
-// the goal from where the vehicle is.
+// The feedback edge of the pipeline graph: the vehicle's state as its
+// vehicle (pipeline::Vehicle) last reported it, for the two readers of a
+// closed-loop flight: the frame source that renders what the camera sees
+// from that pose (tgboa demo), and the plan thread that aims at the goal
+// from where the vehicle is.
 //
-// Live (real-time control thread): publish() every control step, never
-// blocking: if a reader holds the lock at that instant the step's state is
-// skipped (the next step publishes 1 ms later). Lock-step: publish_applied()
-// after the plan of frame `seq` was applied, which wakes a source waiting in
-// wait_applied(seq) to render frame seq + 1 from that state, so the flight is
-// a pure function of the world (a deterministic one-frame camera latency).
+// Frame identity (frame_source.hpp): the n-th frame a source delivers is
+// frame seq = n - 1 everywhere downstream. In a lock-step run every
+// delivered frame is *settled* exactly once: its plan was applied by the
+// vehicle (publish_applied), or ingest rejected it (settle_unplanned). A
+// closed-loop source that delivered n frames calls wait_settled(n) before
+// rendering the next one, from the state at that instant, so the flight is a
+// pure function of the world (a deterministic one-frame camera latency), and
+// a frame that never reaches the vehicle cannot make it wait for ever.
 //
-// Threading: publish*/close from the control thread (close also from the
-// pipeline when it ends); latest() and wait_applied() from any thread.
+// Live: publish() every control step, never blocking: if a reader holds the
+// lock at that instant the step's state is skipped (the next step publishes
+// 1 ms later). Nothing is settled in live runs; live sources do not wait.
+//
+// Threading: publish*() from the vehicle's (control) thread;
+// settle_unplanned() from the ingest thread; close() from any thread (the
+// pipeline when it ends or fails); latest(), closed(), wait_settled() from
+// any thread.
 
 #include <Eigen/Core>
 #include <chrono>
@@ -24,8 +33,10 @@
 
 namespace tgboa::pipeline {
 
+// The vehicle state every vehicle reports: pose, velocity, attitude, mode,
+// time, in the pipeline's FLU world frame.
 struct VehicleSnapshot {
-  double t_s = 0.0;  // simulated time
+  double t_s = 0.0;  // the vehicle's time (simulated time for the simulated vehicle)
   Eigen::Vector3d p_world_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d v_world_m_s = Eigen::Vector3d::Zero();
   Eigen::Vector3d euler_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw
@@ -40,23 +51,35 @@ class VehicleFeedback {
   // The state before the first step (the initial pose), so frame 0 can be rendered.
   explicit VehicleFeedback(const VehicleSnapshot& initial) : snapshot_(initial) {}
 
-  // Control thread, live: never waits.
+  // Vehicle thread, live: never waits.
   void publish(const VehicleSnapshot& s) noexcept {
     std::unique_lock lock(mutex_, std::try_to_lock);
     if (lock.owns_lock()) snapshot_ = s;
   }
 
-  // Control thread, lock-step: the plan of frame s.applied_seq was applied.
+  // Vehicle thread, lock-step: the plan of frame s.applied_seq was applied;
+  // settles that frame.
   void publish_applied(const VehicleSnapshot& s) {
     {
       std::lock_guard lock(mutex_);
       snapshot_ = s;
       snapshot_.has_applied = true;
+      ++settled_;
     }
     changed_.notify_all();
   }
 
-  // The pipeline ended: wakes and fails every wait.
+  // Ingest thread, lock-step: a delivered frame that will never reach the
+  // vehicle (rejected at ingest) is settled without a plan; the state stays.
+  void settle_unplanned() {
+    {
+      std::lock_guard lock(mutex_);
+      ++settled_;
+    }
+    changed_.notify_all();
+  }
+
+  // The pipeline ended or failed: wakes and fails every wait.
   void close() {
     {
       std::lock_guard lock(mutex_);
@@ -77,13 +100,17 @@ class VehicleFeedback {
     return closed_;
   }
 
-  // Any thread: waits until the plan of frame seq was applied; false when
-  // closed or after timeout (out untouched then).
-  [[nodiscard]] bool wait_applied(std::uint64_t seq, std::chrono::milliseconds timeout, VehicleSnapshot& out) {
+  // Any thread: frames settled so far (lock-step).
+  [[nodiscard]] std::uint64_t settled() const {
+    std::lock_guard lock(mutex_);
+    return settled_;
+  }
+
+  // Any thread: waits until `frames` frames are settled, then copies the
+  // state into out; false when closed or after timeout (out untouched then).
+  [[nodiscard]] bool wait_settled(std::uint64_t frames, std::chrono::milliseconds timeout, VehicleSnapshot& out) {
     std::unique_lock lock(mutex_);
-    const bool ok = changed_.wait_for(lock, timeout, [&] {
-      return closed_ || (snapshot_.has_applied && snapshot_.applied_seq >= seq);
-    });
+    const bool ok = changed_.wait_for(lock, timeout, [&] { return closed_ || settled_ >= frames; });
     if (!ok || closed_) return false;
     out = snapshot_;
     return true;
@@ -93,6 +120,7 @@ class VehicleFeedback {
   mutable std::mutex mutex_;
   std::condition_variable changed_;
   VehicleSnapshot snapshot_;
+  std::uint64_t settled_ = 0;
   bool closed_ = false;
 };
 

@@ -1,0 +1,133 @@
+#pragma once
+// The vehicle port: the one interface the control stage flies. The plan
+// thread puts the newest plan for every frame into a latest-value mailbox;
+// the control stage's thread hands that mailbox (as a PlanInbox) to its
+// Vehicle, which turns plans into motion and reports the vehicle's state on
+// its VehicleFeedback (the feedback edge, vehicle_feedback.hpp), read by the
+// plan thread (aiming at a goal) and by a closed-loop frame source.
+//
+// Implementations: SimulatedVehicle (simulated_vehicle.hpp: the 1 kHz
+// PI-like backstepping controller on the Newton-Euler model, live or
+// lock-step); a vehicle driving a real autopilot reports the pose the
+// autopilot measures and sends it setpoints.
+//
+// Failure: fly() may throw; the pipeline keeps the first exception of any
+// stage, stops the run and names the stage ("vehicle") in the summary.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include "tgboa/core/latency_histogram.hpp"
+#include "tgboa/core/spsc_ring.hpp"
+#include "tgboa/dynamics/state.hpp"
+#include "tgboa/pipeline/plan_message.hpp"
+#include "tgboa/pipeline/telemetry_writer.hpp"
+#include "tgboa/pipeline/vehicle_feedback.hpp"
+
+namespace tgboa::pipeline {
+
+// What a vehicle reports of a run (the summary's "control" section).
+struct ControlStats {
+  core::LatencyHistogram wake_lateness;  // live only
+  std::uint64_t overruns = 0;            // wake-ups later than one period
+  std::uint64_t steps = 0;
+  std::uint64_t plans_received = 0;
+  std::uint64_t plans_superseded = 0;    // drained but replaced by a newer one in the same take
+  std::uint64_t stale_periods = 0;
+  std::uint64_t failsafe_activations = 0;
+  std::uint64_t escapes = 0;
+  bool landed_by_failsafe = false;
+  std::uint64_t replans = 0;
+  std::uint64_t saturated_steps = 0;
+  double peak_tilt_rad = 0.0;
+  double simulated_s = 0.0;
+  bool realtime_scheduling = false;
+  bool memory_locked = false;
+  std::string scheduling_note;
+  dynamics::State final_state;
+  std::string final_mode;
+  int final_region = 0;
+  bool diverged = false;
+};
+
+// The plan -> vehicle edge as the vehicle sees it: the mailbox and the
+// run's stop flag. Vehicle (control) thread only; nothing allocates.
+class PlanInbox {
+ public:
+  PlanInbox(core::SpscRing<PlanMessage>& mailbox, const std::atomic<bool>& abort) noexcept
+      : mailbox_(mailbox), abort_(abort) {}
+
+  // Live: takes every plan queued since the last call and keeps the newest in
+  // `newest` (the others are counted as superseded). True when one was taken.
+  // After the end-of-stream marker ended() is true and nothing more comes.
+  bool take_newest(PlanMessage& newest) noexcept {
+    bool fresh = false;
+    PlanMessage m;
+    while (!ended_ && mailbox_.try_pop(m)) {
+      if (m.end_of_stream) {
+        ended_ = true;
+        break;
+      }
+      if (fresh) ++superseded_;
+      newest = m;
+      fresh = true;
+      ++received_;
+    }
+    return fresh;
+  }
+
+  // Lock-step: the next plan in frame order, waiting up to timeout. False on
+  // timeout, at the end of the stream (ended()) or when the run stops.
+  template <class Rep, class Period>
+  bool next(PlanMessage& out, std::chrono::duration<Rep, Period> timeout) noexcept {
+    if (ended_ || !mailbox_.pop(out, timeout)) return false;
+    if (out.end_of_stream) {
+      ended_ = true;
+      return false;
+    }
+    ++received_;
+    return true;
+  }
+
+  // The plan stream ended: fly() should return.
+  [[nodiscard]] bool ended() const noexcept { return ended_; }
+  // The run is stopping (another stage failed, or it ended): fly() must return soon.
+  [[nodiscard]] bool aborted() const noexcept { return abort_.load(std::memory_order_relaxed); }
+  [[nodiscard]] std::uint64_t received() const noexcept { return received_; }
+  [[nodiscard]] std::uint64_t superseded() const noexcept { return superseded_; }
+
+ private:
+  core::SpscRing<PlanMessage>& mailbox_;
+  const std::atomic<bool>& abort_;
+  bool ended_ = false;
+  std::uint64_t received_ = 0;
+  std::uint64_t superseded_ = 0;
+};
+
+class Vehicle {
+ public:
+  explicit Vehicle(const VehicleSnapshot& initial) : feedback_(initial) {}
+  virtual ~Vehicle() = default;
+  Vehicle(const Vehicle&) = delete;
+  Vehicle& operator=(const Vehicle&) = delete;
+
+  // The control stage's thread: flies the plans of `inbox` until it ended or
+  // aborted, reporting the state on feedback(). telemetry may be null; it
+  // takes ControlRecord and EventRecord values. May throw.
+  virtual void fly(PlanInbox& inbox, TelemetryWriter::Producer* telemetry) = 0;
+
+  // Main thread, after fly() returned (or when it never ran).
+  virtual void report(ControlStats& stats) const = 0;
+  [[nodiscard]] virtual std::string describe() const = 0;
+
+  // Any thread: the feedback edge.
+  [[nodiscard]] VehicleFeedback& feedback() noexcept { return feedback_; }
+  [[nodiscard]] const VehicleFeedback& feedback() const noexcept { return feedback_; }
+
+ private:
+  VehicleFeedback feedback_;
+};
+
+}  // namespace tgboa::pipeline
