@@ -28,7 +28,7 @@ target_link_libraries(tgboa_alloc_counter PUBLIC tgboa_options)
 target_include_directories(tgboa_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/tests)
 
 tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_test.cpp core/spsc_ring_test.cpp
-               core/pacer_test.cpp LIBS tgboa_core LABELS unit)
+               core/pacer_test.cpp core/printable_test.cpp LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
                vision/correlator_test.cpp vision/gray_view_of_test.cpp LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS}
                LABELS unit)

@@ -10,6 +10,16 @@
 
 #include "commands.hpp"
 #include "tgboa/core/config_error.hpp"
+#include "tgboa/core/printable.hpp"
+
+namespace {
+// One line on stderr, never empty: messages quote user input (arguments,
+// keys, paths), so whatever is not printable is escaped (core::printable).
+void print_error(const char* prefix, const char* what) {
+  const std::string text = tgboa::core::printable(what != nullptr ? what : "");
+  std::fprintf(stderr, "tgboa: %s%s\n", prefix, text.empty() ? "unknown error" : text.c_str());
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"tgboa: trajectory generation based on object avoidance, in real time"};
@@ -32,7 +42,8 @@ int main(int argc, char** argv) {
   if (argc > 1 && argv[1][0] != '-' && !known) {
     std::string names;
     for (const CLI::App* sub : subs) names += (names.empty() ? "" : ", ") + sub->get_name();
-    std::fprintf(stderr, "tgboa: unknown command '%s' (commands: %s)\n", argv[1], names.c_str());
+    const std::string word = tgboa::core::printable(argv[1], tgboa::core::kQuoteMaxBytes);
+    std::fprintf(stderr, "tgboa: unknown command '%s' (commands: %s)\n", word.c_str(), names.c_str());
     return tgboa::app::kExitUsage;
   }
   try {
@@ -44,19 +55,19 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::fprintf(stderr, "tgboa: %s\n", e.what());
+    print_error("", e.what());
     return tgboa::app::kExitUsage;
   }
   try {
     return registry.run();
   } catch (const tgboa::core::ConfigError& e) {
-    std::fprintf(stderr, "tgboa: %s\n", e.what());
+    print_error("", e.what());
     return tgboa::app::kExitUsage;
   } catch (const tgboa::app::UsageError& e) {
-    std::fprintf(stderr, "tgboa: %s\n", e.what());
+    print_error("", e.what());
     return tgboa::app::kExitUsage;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "tgboa: error: %s\n", e.what());
+    print_error("error: ", e.what());
     return tgboa::app::kExitFailure;
   }
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "tgboa/core/param_docs.hpp"
+#include "tgboa/core/printable.hpp"
 #include "tgboa/core/yaml_params.hpp"
 
 namespace tgboa::core {
@@ -51,7 +52,7 @@ double YamlParamReader::parse_real(const YAML::Node& node, const std::string& fu
   try {
     value = node.as<double>();
   } catch (const YAML::Exception&) {
-    throw ConfigError(full_key, "'" + text + "' is not a number");
+    throw ConfigError(full_key, "'" + printable(text, kQuoteMaxBytes) + "' is not a number");
   }
   return value;
 }
@@ -87,7 +88,7 @@ void YamlParamReader::integer(std::string_view key, int& value, IntRange range, 
   try {
     v = child.as<long long>();
   } catch (const YAML::Exception&) {
-    throw ConfigError(full, "'" + text + "' is not an integer");
+    throw ConfigError(full, "'" + printable(text, kQuoteMaxBytes) + "' is not an integer");
   }
   check_range(full, v, range, unit);
   value = static_cast<int>(v);
@@ -101,7 +102,7 @@ void YamlParamReader::flag(std::string_view key, bool& value, std::string_view /
   try {
     value = child.as<bool>();
   } catch (const YAML::Exception&) {
-    throw ConfigError(full, "'" + text + "' is not true or false");
+    throw ConfigError(full, "'" + printable(text, kQuoteMaxBytes) + "' is not true or false");
   }
 }
 
@@ -130,16 +131,19 @@ void YamlParamReader::finish() const {
     // A complex key ("? [a, b]: 1") has no name; as<std::string>() would throw yaml-cpp's own exception.
     if (!it->first.IsScalar()) throw ConfigError(prefix_, "keys must be plain names, not lists or maps");
     const std::string key = it->first.as<std::string>();
-    if (seen_.find(key) == seen_.end()) throw ConfigError(join_key(prefix_, key), "unknown key");
+    // The key is the user's: a NUL in it once cut the whole message to "" (tests/fuzz/README.md).
+    if (seen_.find(key) == seen_.end()) {
+      throw ConfigError(join_key(prefix_, key.empty() ? "\"\"" : printable(key, kQuoteMaxBytes)), "unknown key");
+    }
   }
 }
 
 std::string read_text_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError("", path + ": cannot open for reading");
+  if (!in) throw ConfigError("", printable(path) + ": cannot open for reading");
   std::ostringstream ss;
   ss << in.rdbuf();
-  if (in.bad()) throw ConfigError("", path + ": read error");
+  if (in.bad()) throw ConfigError("", printable(path) + ": read error");
   return ss.str();
 }
 

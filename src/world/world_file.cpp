@@ -12,6 +12,7 @@
 
 #include "tgboa/core/config_error.hpp"
 #include "tgboa/core/params.hpp"
+#include "tgboa/core/printable.hpp"
 
 namespace tgboa::world {
 
@@ -19,17 +20,8 @@ namespace {
 
 using core::ConfigError;
 
-// Untrusted text quoted in a message: one line, bounded length.
-std::string printable(std::string_view text) {
-  constexpr std::size_t kMax = 64;
-  std::string out;
-  for (const char c : text.substr(0, kMax)) {
-    const auto u = static_cast<unsigned char>(c);
-    out += (u < 0x20 || u == 0x7f) ? '?' : c;
-  }
-  if (text.size() > kMax) out += "...";
-  return out;
-}
+// Untrusted text quoted in a message or a key: one line, escaped, bounded length.
+std::string printable(std::string_view text) { return core::printable(text, core::kQuoteMaxBytes); }
 
 std::string index_key(std::string_view prefix, std::size_t i) { return fmt::format("{}[{}]", prefix, i); }
 
@@ -37,7 +29,7 @@ std::string index_key(std::string_view prefix, std::size_t i) { return fmt::form
 // checked value or throws ConfigError naming the exact key.
 class Parser {
  public:
-  explicit Parser(std::string_view origin) : origin_(origin) {}
+  explicit Parser(std::string_view origin) : origin_(core::printable(origin)) {}
 
   [[noreturn]] void fail(const std::string& key, const std::string& message) const {
     throw ConfigError(key, message + " (" + origin_ + ")");
@@ -60,7 +52,7 @@ class Parser {
         for (const auto a : allowed) names += (names.empty() ? "" : ", ") + std::string(a);
         fail(core::join_key(path, printable(key)), "unknown key '" + printable(key) + "'; expected one of: " + names);
       }
-      if (out[i]) fail(core::join_key(path, key), "given twice");
+      if (out[i]) fail(core::join_key(path, printable(key)), "given twice");
       out[i] = kv.second;
     }
     return out;
@@ -204,7 +196,8 @@ World parse_world_yaml(std::string_view text, std::string_view origin) {
     try {
       root = YAML::Load(std::string(text));
     } catch (const YAML::Exception& e) {
-      parser.fail("", fmt::format("YAML parse error at line {}: {}", e.mark.line + 1, e.msg));
+      parser.fail("", fmt::format("YAML parse error at line {}: {}", e.mark.line + 1,
+                                  core::printable(e.msg, 4 * core::kQuoteMaxBytes)));
     }
     return parser.world(root);
   } catch (const YAML::Exception& e) {
@@ -214,7 +207,7 @@ World parse_world_yaml(std::string_view text, std::string_view origin) {
 }
 
 World load_world(const std::filesystem::path& path) {
-  const std::string where = path.string();
+  const std::string where = core::printable(path.string());  // a path may hold any byte but /
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw ConfigError("", where + ": not a readable world file");
   const auto size = std::filesystem::file_size(path, ec);

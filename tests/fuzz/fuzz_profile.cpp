@@ -1,9 +1,10 @@
 // libFuzzer target: arbitrary bytes as a YAML run profile, through the reader
 // `tgboa --config FILE` uses (app::load_profile -> core::read_yaml_file ->
 // core::read_yaml_text into app::Profile), then the profile -> pipeline
-// mapping. core::ConfigError (bad YAML, unknown key, out of range: one line
-// naming the key) is the expected rejection; any other exception, a crash or
-// a hang is a bug.
+// mapping. core::ConfigError (bad YAML, unknown key, out of range: one
+// non-empty line of printable ASCII naming the key) is the expected
+// rejection; any other exception, an empty or unprintable message, a crash
+// or a hang is a bug.
 
 #include <cstddef>
 #include <cstdint>
@@ -20,7 +21,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   try {
     tgboa::core::read_yaml_text(text, profile, "fuzz.yaml");
   } catch (const tgboa::core::ConfigError& e) {
-    if (std::string(e.what()).empty()) __builtin_trap();  // a rejection must say why
+    // A rejection says why, on one line the terminal shows as it is: never
+    // empty, no NUL, control or non-ASCII byte (core::printable escapes them).
+    const std::string what = e.what();
+    if (what.empty()) __builtin_trap();
+    for (const char c : what) {
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) __builtin_trap();
+    }
     return 0;
   }
   // Accepted: it must be valid and map to a pipeline configuration.

@@ -1,7 +1,9 @@
 #pragma once
 // Reads a settings struct from YAML through its visit() table (params.hpp).
 // Missing keys keep their defaults; unknown keys, wrong types and values out of
-// range throw ConfigError naming the full key path. Start-up only.
+// range throw ConfigError naming the full key path. What a message quotes of
+// the input (keys, values, yaml-cpp's text) goes through core::printable():
+// a NUL or control byte in a profile never cuts or breaks the line. Start-up only.
 
 #include <yaml-cpp/yaml.h>
 
@@ -10,6 +12,7 @@
 #include <string_view>
 
 #include "tgboa/core/params.hpp"
+#include "tgboa/core/printable.hpp"
 
 namespace tgboa::core {
 
@@ -52,7 +55,7 @@ class YamlParamReader {
       if (!allowed.empty()) allowed += ", ";
       allowed += c.name;
     }
-    throw ConfigError(full, "'" + word + "' is not one of: " + allowed);
+    throw ConfigError(full, "'" + printable(word, kQuoteMaxBytes) + "' is not one of: " + allowed);
   }
 
   // Throws for every key present in the node that no visit() call asked for.
@@ -77,13 +80,14 @@ void read_yaml_text(const std::string& text, T& out, const std::string& origin =
   try {
     root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError("", origin + ": YAML parse error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    throw ConfigError("", printable(origin) + ": YAML parse error at line " + std::to_string(e.mark.line + 1) + ": " +
+                              printable(e.msg, 4 * kQuoteMaxBytes));
   }
   if (root.IsNull()) {
     out.validate();
     return;
   }
-  if (!root.IsMap()) throw ConfigError("", origin + ": the profile must be a YAML mapping");
+  if (!root.IsMap()) throw ConfigError("", printable(origin) + ": the profile must be a YAML mapping");
   YamlParamReader reader(root, "");
   out.visit(reader);
   reader.finish();
