@@ -1,12 +1,12 @@
 #include "tgboa/demo/world_frame_source.hpp"
 
 #include <fmt/format.h>
-#include <time.h>
 
 #include <chrono>
 #include <cmath>
 
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/pacer.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 
@@ -79,9 +79,8 @@ pipeline::SourceStats WorldFrameSource::stats() const noexcept {
 
 std::string WorldStreamer::run(const std::function<void()>& on_done) {
   ingest::RtpSender sender = ingest::RtpSender::open(sender_);
-  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / sender_.fps));
-  timespec deadline{};
-  clock_gettime(CLOCK_MONOTONIC, &deadline);
+  core::Pacer pacer(sender_.fps);
+  const std::int64_t period_ns = pacer.period_ns();
   std::string error;
   for (std::uint64_t k = 0; !stop_.load(std::memory_order_relaxed); ++k) {
     const pipeline::VehicleSnapshot v = feedback_.latest();
@@ -91,13 +90,7 @@ std::string WorldStreamer::run(const std::function<void()>& on_done) {
       break;
     }
     frames_.fetch_add(1, std::memory_order_relaxed);
-    deadline.tv_nsec += static_cast<long>(period_ns);
-    while (deadline.tv_nsec >= 1'000'000'000) {
-      deadline.tv_nsec -= 1'000'000'000;
-      ++deadline.tv_sec;
-    }
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
-    }
+    (void)pacer.wait_next();
   }
   const ingest::Status st = sender.finish();
   if (error.empty() && !st.ok) error = st.message;

@@ -1,11 +1,10 @@
 #include "tgboa/pipeline/memory_source.hpp"
 
-#include <time.h>
-
 #include <cmath>
 #include <stdexcept>
 
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/pacer.hpp"
 
 namespace tgboa::pipeline {
 
@@ -19,21 +18,12 @@ MemoryFrameSource::MemoryFrameSource(std::vector<cv::Mat> frames, std::uint64_t 
 }
 
 SourceEnd MemoryFrameSource::run(FrameSink& sink) {
-  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / fps_hz_));
-  timespec next{};
-  clock_gettime(CLOCK_MONOTONIC, &next);
+  core::Pacer pacer(fps_hz_);
+  const std::int64_t period_ns = pacer.period_ns();
   for (std::uint64_t i = 0; i < count_; ++i) {
     if (stop_.load(std::memory_order_relaxed)) return {true, false, "stopped"};
-    if (live_) {
-      // Paced like a camera: absolute deadlines, so pacing does not drift.
-      next.tv_nsec += static_cast<long>(period_ns);
-      while (next.tv_nsec >= 1'000'000'000) {
-        next.tv_nsec -= 1'000'000'000;
-        ++next.tv_sec;
-      }
-      while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &next, nullptr) != 0) {
-      }
-    }
+    // Live: paced like a camera, on absolute deadlines.
+    if (live_) (void)pacer.wait_next();
     const cv::Mat& m = frames_[static_cast<std::size_t>(i % frames_.size())];
     SourceFrame f;
     f.y = core::GrayView{m.data, m.cols, m.rows, static_cast<std::ptrdiff_t>(m.step)};

@@ -3,13 +3,13 @@
 #include <pthread.h>
 #include <sched.h>
 #include <sys/mman.h>
-#include <time.h>
 
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/pacer.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 
 namespace tgboa::pipeline {
@@ -45,17 +45,6 @@ void try_realtime(const PipelineParams& p, ControlStats& stats) {
   }
   stats.scheduling_note = note;
 }
-
-void add_ns(timespec& ts, std::int64_t ns) {
-  ts.tv_nsec += static_cast<long>(ns % 1'000'000'000);
-  ts.tv_sec += static_cast<time_t>(ns / 1'000'000'000);
-  if (ts.tv_nsec >= 1'000'000'000) {
-    ts.tv_nsec -= 1'000'000'000;
-    ++ts.tv_sec;
-  }
-}
-
-std::int64_t to_ns(const timespec& ts) { return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec; }
 
 }  // namespace
 
@@ -101,20 +90,16 @@ void SimulatedVehicle::fly(PlanInbox& inbox, TelemetryWriter::Producer* telemetr
 // never drifts from real time.
 void SimulatedVehicle::fly_live(PlanInbox& inbox, ControlLoop& loop) {
   try_realtime(pipeline_, stats_);
-  const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / pipeline_.control_rate_hz));
+  core::Pacer pacer(pipeline_.control_rate_hz);
+  const std::int64_t period_ns = pacer.period_ns();
   const auto stale_ns = static_cast<std::int64_t>(pipeline_.stale_timeout_ms * 1e6);
   const auto failsafe_ns = static_cast<std::int64_t>(pipeline_.failsafe_timeout_ms * 1e6);
   const bool land = pipeline_.failsafe == FailsafeAction::kLand;
-  timespec deadline{};
-  clock_gettime(CLOCK_MONOTONIC, &deadline);
-  std::int64_t last_plan_ns = to_ns(deadline);
+  std::int64_t last_plan_ns = pacer.deadline_ns();
   bool had_plan = false;
   for (;;) {
-    add_ns(deadline, period_ns);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &deadline, nullptr) == EINTR) {
-    }
-    const std::int64_t now = core::monotonic_ns();
-    const std::int64_t lateness = now - to_ns(deadline);
+    const std::int64_t lateness = pacer.wait_next();
+    const std::int64_t now = pacer.deadline_ns() + lateness;
     stats_.wake_lateness.record_ns(lateness);
     if (lateness > period_ns) ++stats_.overruns;
 
