@@ -43,6 +43,17 @@ TEST(RegionSelector, ClearanceBreaksNearTies) {
   EXPECT_EQ(planner.plan(f.occ, Eigen::Vector3d::Zero(), 0, -1).selected_id(), 5);
 }
 
+TEST(RegionSelector, PicksR4InExperiment3WhereR4R5AndR11TieExactly) {
+  // Table 5: R1 and R8 blocked. R4, R5, R10, R11 are 11.3 deg off axis; R10
+  // also touches the blocked R8, so R4, R5 and R11 tie and the lowest id wins.
+  Fixture f;
+  f.block({1, 8});
+  TrajectoryPlanner planner(PlanParams{}, CameraParams{}, f.grid);
+  EXPECT_EQ(planner.plan(f.occ, Eigen::Vector3d::Zero(), 0, -1).selected_id(), 4);
+  f.block({4});  // R5 now touches R4 too; R11 still touches only R1
+  EXPECT_EQ(planner.plan(f.occ, Eigen::Vector3d::Zero(), 0, -1).selected_id(), 11);
+}
+
 TEST(RegionSelector, HysteresisKeepsTheCurrentRegionOnNearTies) {
   Fixture f;
   f.block({1, 9, 10, 11, 12, 13});
