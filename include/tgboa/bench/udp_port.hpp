@@ -1,0 +1,11 @@
+#pragma once
+// A free UDP port on 127.0.0.1 for the bench's RTP loopback.
+// Threading: any thread.
+
+namespace tgboa::bench {
+
+// Bound and released, so another process may take it before the caller
+// binds it (a tiny race). Throws std::runtime_error when none is free.
+[[nodiscard]] int free_udp_port();
+
+}  // namespace tgboa::bench
