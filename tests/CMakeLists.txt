@@ -54,15 +54,15 @@ tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgb
 tgboa_add_test(goal_planner_test SOURCES pipeline/goal_planner_test.cpp LIBS tgboa_pipeline LABELS unit)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(simulate_cli_test tgboa)
+# The ingest -> pipeline adapter (src/sources) on a short recorded file.
+tgboa_add_test(sources_test SOURCES sources/video_frame_source_test.cpp LIBS tgboa_sources LABELS unit)
 tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp
                LIBS tgboa_ingest
                LABELS integration)
 tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS tgboa_app_lib LABELS integration)
-target_include_directories(integration_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
 # Issue 7: loss, jitter, garbage, resolution changes, unwritable telemetry (fault relay on loopback).
 tgboa_add_test(fault_test SOURCES integration/fault_test.cpp LIBS tgboa_app_lib nlohmann_json::nlohmann_json
                LABELS integration)
-target_include_directories(fault_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
 add_dependencies(fault_test tgboa)
 tgboa_add_test(run_cli_test SOURCES app/run_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS integration)
@@ -77,5 +77,4 @@ tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp LIBS tgboa_demo LABE
 # Closed-loop flights through the real pipeline (lock-step and RTP on loopback) and the demo CLI.
 tgboa_add_test(demo_flight_test SOURCES demo/closed_loop_flight_test.cpp
                LIBS tgboa_app_lib nlohmann_json::nlohmann_json LABELS integration)
-target_include_directories(demo_flight_test PRIVATE ${PROJECT_SOURCE_DIR}/src/app)
 add_dependencies(demo_flight_test tgboa)

@@ -9,8 +9,8 @@ target_link_libraries(tgboa_app_lib PUBLIC tgboa_control tgboa_dynamics)
 target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 # The real-time pipeline commands (live, replay, send).
-target_sources(tgboa_app_lib PRIVATE run_commands.cpp video_frame_source.cpp stop_signals.cpp)
-target_link_libraries(tgboa_app_lib PUBLIC tgboa_pipeline tgboa_ingest tgboa_scene)
+target_sources(tgboa_app_lib PRIVATE run_commands.cpp stop_signals.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_pipeline tgboa_ingest tgboa_scene tgboa_sources)
 
 # `tgboa demo`: closed-loop flight through a simulated world (docs/demo.md; tools/plot_world.py).
 target_sources(tgboa_app_lib PRIVATE demo_command.cpp)

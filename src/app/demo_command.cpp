@@ -22,9 +22,9 @@
 #include "tgboa/core/latency_histogram.hpp"
 #include "tgboa/demo/demo_runner.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 #include "tgboa/world/world_file.hpp"
 #include "tgboa/world/world_generator.hpp"
-#include "video_frame_source.hpp"
 
 namespace tgboa::app {
 
@@ -104,7 +104,7 @@ demo::FlightSettings make_settings(const Profile& profile, const DemoOptions& op
   in.codec = ingest::Codec::kH264;
   const int port = opt.port;
   s.make_rtp_source = [in, port] {
-    return std::make_unique<VideoFrameSource>(ingest::VideoSource::open_rtp(port, in), true, 1);
+    return std::make_unique<sources::VideoFrameSource>(ingest::VideoSource::open_rtp(port, in), true, 1);
   };
   return s;
 }

@@ -15,19 +15,19 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <thread>
 
 #include "commands.hpp"
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/pacer.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
-#include "video_frame_source.hpp"
 
 namespace tgboa::app {
 
@@ -137,7 +137,7 @@ void add_live_command(CLI::App& app, CommandRegistry& registry) {
     if (!opt->bind.empty()) profile.ingest.bind_address = opt->bind;
     profile.validate();
     for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
-    VideoFrameSource source(ingest::VideoSource::open_rtp(opt->port, profile.ingest), true, 1);
+    sources::VideoFrameSource source(ingest::VideoSource::open_rtp(opt->port, profile.ingest), true, 1);
     if (!opt->out.quiet) std::fprintf(stderr, "tgboa: receiving %s\n", source.describe().c_str());
     return run_and_report(make_config(profile, opt->out, false), source, opt->out, opt->duration_s);
   });
@@ -166,7 +166,7 @@ void add_replay_command(CLI::App& app, CommandRegistry& registry) {
     for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
     std::error_code ec;
     if (!std::filesystem::is_regular_file(opt->file, ec)) throw UsageError(opt->file + ": no such file");
-    VideoFrameSource source(ingest::VideoSource::open_file(opt->file, opt->realtime, profile.ingest), false,
+    sources::VideoFrameSource source(ingest::VideoSource::open_file(opt->file, opt->realtime, profile.ingest), false,
                             opt->loops);
     return run_and_report(make_config(profile, opt->out, true), source, opt->out, 0.0);
   });
@@ -212,20 +212,20 @@ void add_send_command(CLI::App& app, CommandRegistry& registry) {
     ingest::RtpSender sender = ingest::RtpSender::open(params);
     std::atomic<bool> stop{false};
     StopSignals signals([&stop] { stop.store(true); }, 0.0);
-    const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / params.fps));
-    auto next = std::chrono::steady_clock::now();
+    // Frame i is sent at start + i periods (absolute deadlines: no drift).
+    core::Pacer pacer(params.fps);
     cv::Mat frame;
     std::uint64_t sent = 0;
     for (std::uint64_t i = 0; i < frames && !stop.load(); ++i) {
       scene.render(i, frame);
-      if (!sender.push(vision::gray_view_of(frame), static_cast<std::int64_t>(i) * period.count())) break;
+      if (!sender.push(vision::gray_view_of(frame), static_cast<std::int64_t>(i) * pacer.period_ns())) break;
       ++sent;
-      next += period;
-      std::this_thread::sleep_until(next);
+      (void)pacer.wait_next();
     }
     const ingest::Status st = sender.finish();
-    std::fprintf(stderr, "tgboa send: %llu frames to %s:%d (%s)\n", static_cast<unsigned long long>(sent),
-                 params.host.c_str(), params.port, st.ok ? "ok" : st.message.c_str());
+    std::fprintf(stderr, "tgboa send: %llu frames to %s:%d (%s; %llu sent more than a frame late)\n",
+                 static_cast<unsigned long long>(sent), params.host.c_str(), params.port,
+                 st.ok ? "ok" : st.message.c_str(), static_cast<unsigned long long>(pacer.late_ticks()));
     return st.ok ? kExitOk : kExitFailure;
   });
 }

@@ -14,7 +14,7 @@
 #include "tgboa/app/profile.hpp"
 #include "tgboa/demo/demo_runner.hpp"
 #include "tgboa/world/world_file.hpp"
-#include "video_frame_source.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 
 namespace tgboa::demo {
 namespace {
@@ -102,7 +102,7 @@ TEST(ClosedLoopFlight, GoesRoundAWallOverRtpOnLoopback) {
   ingest::IngestParams in;
   in.bind_address = "127.0.0.1";
   s.make_rtp_source = [in, port] {
-    return std::make_unique<app::VideoFrameSource>(ingest::VideoSource::open_rtp(port, in), true, 1);
+    return std::make_unique<sources::VideoFrameSource>(ingest::VideoSource::open_rtp(port, in), true, 1);
   };
   const WorldFlight f = fly_world(w, s);
   EXPECT_TRUE(f.error.empty()) << f.error;

@@ -29,7 +29,7 @@
 #include "tgboa/ingest/video_source.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
-#include "video_frame_source.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 
 namespace tgboa {
 namespace {
@@ -140,7 +140,7 @@ struct LiveRun {
 
 LiveRun run_live(const std::string& dir, int port, int send_port, const ingest::IngestParams& in,
                  scene::ObstacleScene& scene, int key_int_frames = 30, int frames = kFrames) {
-  app::VideoFrameSource source(ingest::VideoSource::open_rtp(port, in), true, 1);
+  sources::VideoFrameSource source(ingest::VideoSource::open_rtp(port, in), true, 1);
   ingest::RtpSenderParams out;
   out.port = send_port;
   out.key_int_frames = key_int_frames;
@@ -388,7 +388,7 @@ TEST_F(Faults, AResolutionChangeMidStreamIsFollowedByTheGridAndBuffers) {
   const double decided_fraction = kUnderTsan ? 0.5 : 0.95;
   HardDeadline deadline(std::chrono::seconds(kUnderTsan ? 120 : 60), "resolution change test");
   const int port = ingest::testing::free_udp_port();
-  app::VideoFrameSource source(ingest::VideoSource::open_rtp(port, loopback_params()), true, 1);
+  sources::VideoFrameSource source(ingest::VideoSource::open_rtp(port, loopback_params()), true, 1);
   struct Phase {
     int width, height, first, count;
   };

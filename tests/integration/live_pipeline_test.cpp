@@ -23,7 +23,7 @@
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
-#include "video_frame_source.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 
 namespace tgboa {
 namespace {
@@ -47,7 +47,7 @@ TEST_P(LivePipeline, DecidesNearlyEveryFrameSentWithTheRightFreeSets) {
   ingest::IngestParams in;
   in.codec = GetParam();
   in.bind_address = "127.0.0.1";
-  app::VideoFrameSource source(ingest::VideoSource::open_rtp(port, in), true, 1);
+  sources::VideoFrameSource source(ingest::VideoSource::open_rtp(port, in), true, 1);
 
   ingest::RtpSenderParams out;
   out.port = port;
@@ -122,7 +122,7 @@ TEST(ReplayPipeline, ProcessesEveryFrameOfAFileIdenticallyTwice) {
   for (int n = 0; n < 2; ++n) {
     const std::string d = dir + "/run" + std::to_string(n);
     std::filesystem::create_directories(d);
-    app::VideoFrameSource source(ingest::VideoSource::open_file(file, false, ingest::IngestParams{}), false, 2);
+    sources::VideoFrameSource source(ingest::VideoSource::open_file(file, false, ingest::IngestParams{}), false, 2);
     const pipeline::RunResult r = pipeline::run_pipeline(config_for(d, true), source);
     ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
     EXPECT_EQ(r.frames_in, 360u);  // two loops of 180

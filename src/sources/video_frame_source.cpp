@@ -1,10 +1,10 @@
-#include "video_frame_source.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 
 #include <algorithm>
 
 #include "tgboa/ingest/ntp_time.hpp"
 
-namespace tgboa::app {
+namespace tgboa::sources {
 
 VideoFrameSource::VideoFrameSource(ingest::VideoSource source, bool live, int loops)
     : source_(std::move(source)), live_(live), loops_(std::max(1, loops)) {}
@@ -75,4 +75,4 @@ std::string VideoFrameSource::describe() const {
   return d;
 }
 
-}  // namespace tgboa::app
+}  // namespace tgboa::sources

@@ -1,7 +1,8 @@
 #pragma once
 // Adapts ingest::VideoSource (GStreamer) to the pipeline's FrameSource: live
 // RTP, or a recorded file replayed `loops` times with PTS continuing across
-// loops so simulated time keeps going forward. Wiring only.
+// loops so simulated time keeps going forward. Wiring only: ingest and
+// pipeline know nothing of each other; this module joins them.
 //
 // Threading: run() on the ingest thread; stop() and stats() from any thread.
 
@@ -11,7 +12,7 @@
 #include "tgboa/ingest/video_source.hpp"
 #include "tgboa/pipeline/frame_source.hpp"
 
-namespace tgboa::app {
+namespace tgboa::sources {
 
 class VideoFrameSource final : public pipeline::FrameSource {
  public:
@@ -31,4 +32,4 @@ class VideoFrameSource final : public pipeline::FrameSource {
   std::atomic<std::uint64_t> frames_{0};
 };
 
-}  // namespace tgboa::app
+}  // namespace tgboa::sources
