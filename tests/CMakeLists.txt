@@ -41,7 +41,10 @@ add_executable(tgboa_make_samples support/make_samples.cpp)
 target_link_libraries(tgboa_make_samples PRIVATE tgboa_test_support)
 tgboa_add_test(dynamics_test SOURCES dynamics/quadrotor_model_test.cpp LIBS tgboa_dynamics LABELS unit)
 tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metrics_test.cpp control/closed_loop_test.cpp
-               LIBS tgboa_control tgboa_plan tgboa_alloc_counter LABELS unit)
+               LIBS tgboa_control tgboa_plan tgboa_flight tgboa_alloc_counter LABELS unit)
+# The off-line flight loop, `tgboa simulate` as a call, the controller CSV schema.
+tgboa_add_test(flight_test SOURCES flight/fly_test.cpp flight/simulation_test.cpp flight/control_csv_test.cpp
+               LIBS tgboa_flight LABELS unit)
 tgboa_add_test(reference_test SOURCES plan/reference_test.cpp LIBS tgboa_plan tgboa_alloc_counter LABELS unit)
 tgboa_add_test(pipeline_test SOURCES pipeline/replan_policy_test.cpp pipeline/control_loop_test.cpp
                pipeline/pipeline_test.cpp LIBS tgboa_pipeline LABELS pipeline)

@@ -1,6 +1,10 @@
 #!/usr/bin/env python3
-"""Draws a `tgboa simulate` CSV as a four-panel figure like the paper's Figure 7:
+"""Draws a controller CSV as a four-panel figure like the paper's Figure 7:
 (a) position against the reference, (b) attitude, (c) control inputs, (d) the 3D path.
+
+The CSV is the one controller schema (include/tgboa/flight/control_csv.hpp,
+docs/controller.md): `tgboa simulate --csv`, or the control.csv of
+`tgboa live/replay/demo`.
 
     plot_flight.py FLIGHT.csv OUT.png [--title TEXT]
 
@@ -58,9 +62,6 @@ def panel_attitude(ax, d):
     ax.plot(d["t"], d["phi"] * deg, color="tab:red", lw=1.3, label=r"$\phi$")
     ax.plot(d["t"], d["theta"] * deg, color="tab:purple", lw=1.3, label=r"$\theta$")
     ax.plot(d["t"], d["psi"] * deg, color="tab:brown", lw=1.3, label=r"$\psi$")
-    if "phi_d" in d.dtype.names and "theta_d" in d.dtype.names:
-        ax.plot(d["t"], d["phi_d"] * deg, color="tab:red", lw=0.8, ls=":", label=r"$\phi_d$")
-        ax.plot(d["t"], d["theta_d"] * deg, color="tab:purple", lw=0.8, ls=":", label=r"$\theta_d$")
     ax.plot(d["t"], d["psi_ref"] * deg, color="tab:brown", lw=0.8, ls="--", label=r"$\psi_{ref}$")
     ax.set_title("(b) attitude control")
     ax.set_xlabel("time [s]")
@@ -90,11 +91,6 @@ def panel_inputs(fig, spec, d):
     bottom.set_xlabel("time [s]")
     bottom.set_ylabel("differential")
     bottom.legend(ncol=3, fontsize=7, loc="lower right")
-    if "saturated" in d.dtype.names and np.any(d["saturated"] > 0):
-        sat = d["saturated"] > 0
-        for ax in (top, bottom):
-            ax.fill_between(d["t"], 0, 1, where=sat, transform=ax.get_xaxis_transform(), color="tab:red",
-                            alpha=0.25, lw=0, label="rotor saturation" if ax is top else None)
     top.legend(fontsize=8, loc="upper right", ncol=2)
     bottom.set_ylabel("differential (view clipped)")
 

@@ -5,7 +5,7 @@ target_link_libraries(tgboa_app_lib PUBLIC tgboa_plan tgboa_vision_cv CLI11::CLI
 target_include_directories(tgboa_app_lib PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # `tgboa simulate`: the controller on the quadrotor model (paper 2.4, 3); runs tools/plot_flight.py for --plot.
 target_sources(tgboa_app_lib PRIVATE simulate_command.cpp)
-target_link_libraries(tgboa_app_lib PUBLIC tgboa_control tgboa_dynamics)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_flight)
 target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 
 # The real-time pipeline commands (live, replay, send).

@@ -26,20 +26,16 @@
 #include "commands.hpp"
 #include "python_tools.hpp"
 #include "tgboa/app/profile.hpp"
-#include "tgboa/control/backstepping_controller.hpp"
 #include "tgboa/control/tracking_metrics.hpp"
 #include "tgboa/core/param_docs.hpp"
-#include "tgboa/dynamics/quadrotor_model.hpp"
-#include "tgboa/flight/closed_loop.hpp"
+#include "tgboa/flight/simulation.hpp"
 #include "tgboa/plan/reference_plan.hpp"
-#include "tgboa/plan/reference_queue.hpp"
 
 namespace tgboa::app {
 
 namespace {
 
 constexpr double kMaxDurationS = 1e5;
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 struct SimulateOptions {
   std::string vector;
@@ -51,13 +47,6 @@ struct SimulateOptions {
   std::string csv;
   std::string plot;
 };
-
-nlohmann::json vec_json(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
-
-nlohmann::json number_or_null(double value) {
-  if (std::isfinite(value)) return value;
-  return nullptr;
-}
 
 // "X,Y,Z" -> vector; UsageError naming the flag otherwise.
 Eigen::Vector3d parse_vector(const std::string& text, const std::string& flag) {
@@ -150,58 +139,6 @@ plan::ReferencePlan read_plan_file(const std::string& path, const plan::PlanPara
   return p;
 }
 
-nlohmann::json plan_json(const plan::ReferencePlan& p, double start_s) {
-  nlohmann::json j;
-  j["kind"] = p.kind == plan::ReferencePlan::Kind::kHold ? "hold" : "trajectory";
-  j["start_s"] = start_s;
-  if (p.kind == plan::ReferencePlan::Kind::kTrajectory) {
-    j["region"] = p.region;
-    j["vector_m"] = vec_json(p.vector_m);
-    j["waypoint_count"] = p.waypoint_count;
-    j["hold_s"] = p.hold_s;
-  }
-  return j;
-}
-
-// Buffered CSV output: formatting happens in the loop, writes in 1 MiB chunks.
-class CsvWriter {
- public:
-  explicit CsvWriter(const std::string& path) : out_(path, std::ios::binary) {
-    if (!out_) throw UsageError("--csv: " + path + ": cannot open for writing");
-    buffer_.reserve(kChunk + 4096);
-    buffer_ +=
-        "t,x,y,z,vx,vy,vz,phi,theta,psi,p,q,r,x_ref,y_ref,z_ref,psi_ref,vx_ref,vy_ref,vz_ref,u1,u2,u3,u4,w1,w2,w3,"
-        "w4,phi_d,theta_d,saturated,waypoint\n";
-  }
-  void row(double t, const dynamics::State& s, const control::TrackingReference& r,
-           const control::BacksteppingController::Output& c, const Eigen::Vector4d& w, bool saturated) {
-    const auto& x = s.vec;
-    fmt::format_to(std::back_inserter(buffer_),
-                   "{:.3f},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-                   "{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},{:.6g},"
-                   "{:.6g},{:.6g},{:.6g},{:.6g},{:d},{:d}\n",
-                   t, x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7], x[8], x[9], x[10], x[11], r.position_m.x(),
-                   r.position_m.y(), r.position_m.z(), r.yaw_rad, r.velocity_m_s.x(), r.velocity_m_s.y(),
-                   r.velocity_m_s.z(), c.u[0], c.u[1], c.u[2], c.u[3], w[0], w[1], w[2], w[3], c.roll_d_rad,
-                   c.pitch_d_rad, saturated ? 1 : 0, r.waypoint_index);
-    if (buffer_.size() >= kChunk) flush();
-  }
-  void close() {
-    flush();
-    out_.close();
-    if (!out_) throw std::runtime_error("CSV write failed");
-  }
-
- private:
-  static constexpr std::size_t kChunk = 1 << 20;
-  void flush() {
-    out_.write(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
-    buffer_.clear();
-  }
-  std::ofstream out_;
-  std::string buffer_;
-};
-
 void run_plot(const std::string& csv_path, const std::string& png_path, const std::string& title) {
   run_python_tool(tool_script("plot_flight.py", "TGBOA_PLOT_SCRIPT"), {csv_path, png_path, "--title", title}, "--plot");
 }
@@ -270,54 +207,27 @@ int run_simulate(const SimulateOptions& opt) {
                            std::chrono::steady_clock::now().time_since_epoch().count());
     csv_path = temp_csv.string();
   }
-  std::unique_ptr<CsvWriter> csv;
-  if (!csv_path.empty()) csv = std::make_unique<CsvWriter>(csv_path);
-
-  // The same reference -> controller -> model loop the pipeline's control
-  // thread flies (flight::ClosedLoop), stepped here as fast as it goes.
-  flight::ClosedLoop loop(profile.vehicle, sim, profile.control, profile.reference);
-  control::TrackingMetrics metrics(sim.settle_tolerance_m);
-
-  nlohmann::json plans_json = nlohmann::json::array();
-  const long long steps = static_cast<long long>(std::ceil(duration_s / sim.step_s - 1e-9));
-  std::size_t next_plan = 0;
-  double next_plan_s = 0.0;
-  double sim_wall_s = 0.0;
-  double diverged_at_s = std::numeric_limits<double>::quiet_NaN();
-  using Clock = std::chrono::steady_clock;
-  const auto wall_start = Clock::now();
-  for (long long i = 0; i < steps; ++i) {
-    const auto t0 = Clock::now();
-    const double t = loop.time_s();
-    if (next_plan < plans.size() && t >= next_plan_s - 1e-9) {
-      // A new plan starts from where the vehicle is (Figure 12's chain).
-      loop.start_plan(plans[next_plan]);
-      plans_json.push_back(plan_json(plans[next_plan], t));
-      plans_json.back()["origin_m"] = vec_json(loop.state().position_m());
-      next_plan_s = t + plans[next_plan].duration_s();
-      ++next_plan;
-    }
-    const dynamics::State before = loop.state();
-    const flight::ClosedLoop::StepResult r = loop.step();
-    sim_wall_s += std::chrono::duration<double>(Clock::now() - t0).count();
-    if (csv) csv->row(t, before, r.reference, r.control, loop.model().rotor_speeds_rad_s(), r.status.saturated);
-    if (!r.status.finite) {
-      diverged_at_s = t;
-      break;
-    }
-    metrics.update(t + sim.step_s, sim.step_s, loop.state().position_m(), loop.state().euler_rad(), r.reference,
-                   r.status.saturated);
+  // An unwritable --csv is a usage error, found before flying.
+  if (!opt.csv.empty() && !std::ofstream(opt.csv, std::ios::binary)) {
+    throw UsageError("--csv: " + opt.csv + ": cannot open for writing");
   }
-  const double end_s = std::isnan(diverged_at_s) ? static_cast<double>(steps) * sim.step_s : diverged_at_s;
-  metrics.finish(end_s);
-  const double wall_s = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  if (csv) csv->close();
 
-  if (!std::isnan(diverged_at_s)) {
+  flight::SimulationSettings settings;
+  settings.vehicle = profile.vehicle;
+  settings.simulation = sim;
+  settings.control = profile.control;
+  settings.reference = profile.reference;
+  settings.plans = std::move(plans);
+  settings.duration_s = duration_s;
+  settings.csv_path = csv_path;
+  const flight::SimulationReport report = flight::simulate(settings);
+  const control::TrackingMetrics& metrics = report.metrics;
+
+  if (report.diverged) {
     if (!temp_csv.empty()) std::filesystem::remove(temp_csv);
     throw std::runtime_error(
         fmt::format("simulation diverged: the state became non-finite at t = {:.3f} s (check the gains and limits)",
-                    diverged_at_s));
+                    report.end_s));
   }
   if (metrics.saturation_s() > 0.0) {
     std::fprintf(stderr,
@@ -327,50 +237,14 @@ int run_simulate(const SimulateOptions& opt) {
                  metrics.first_saturation_s());
   }
 
-  nlohmann::json waypoints = nlohmann::json::array();
-  double worst_settling_s = 0.0;
-  bool all_settled = true;
-  for (int i = 0; i < metrics.waypoint_count(); ++i) {
-    const auto& w = metrics.waypoint(i);
-    if (w.index < 0) continue;  // hovering with no plan
-    const bool settled = !std::isnan(w.settling_s);
-    all_settled = all_settled && settled;
-    if (settled) worst_settling_s = std::max(worst_settling_s, w.settling_s);
-    waypoints.push_back({{"index", w.index},
-                         {"target_m", vec_json(w.target_m)},
-                         {"start_s", w.start_s},
-                         {"end_s", w.end_s},
-                         {"settled", settled},
-                         {"settling_s", number_or_null(w.settling_s)},
-                         {"overshoot_m", w.overshoot_m},
-                         {"overshoot_percent", w.step_m > 0.0 ? 100.0 * w.overshoot_m / w.step_m : 0.0},
-                         {"steady_state_error_m", w.steady_state_error_m}});
-  }
-
   if (!opt.plot.empty()) run_plot(csv_path, opt.plot, title);
   if (!temp_csv.empty()) std::filesystem::remove(temp_csv);
 
-  nlohmann::json j;
+  nlohmann::json j = flight::report_json(report);
   j["command"] = "simulate";
   for (const auto& c : plan::kReferenceModeChoices) {
     if (c.value == profile.reference.mode) j["mode"] = std::string(c.name);
   }
-  j["plans"] = plans_json;
-  j["simulated_s"] = end_s;
-  j["steps"] = steps;
-  j["step_s"] = sim.step_s;
-  j["tolerance_m"] = sim.settle_tolerance_m;
-  j["waypoints"] = waypoints;
-  j["all_settled"] = all_settled;
-  j["worst_settling_s"] = waypoints.empty() ? nlohmann::json(nullptr) : nlohmann::json(worst_settling_s);
-  j["rms_error_m"] = metrics.rms_error_m();
-  j["peak_tilt_rad"] = metrics.peak_tilt_rad();
-  j["peak_tilt_deg"] = metrics.peak_tilt_rad() * kRadToDeg;
-  j["saturation_s"] = metrics.saturation_s();
-  j["final_position_m"] = vec_json(loop.state().position_m());
-  j["wall_s"] = wall_s;
-  j["sim_wall_s"] = sim_wall_s;
-  j["sim_s_per_wall_s"] = sim_wall_s > 0.0 ? nlohmann::json(end_s / sim_wall_s) : nlohmann::json(nullptr);
   j["csv"] = opt.csv.empty() ? nlohmann::json(nullptr) : nlohmann::json(opt.csv);
   j["plot"] = opt.plot.empty() ? nlohmann::json(nullptr) : nlohmann::json(opt.plot);
   j["settings"] = {{"plan", core::params_to_json(profile.plan)},

@@ -14,9 +14,14 @@ dynamics::VehicleParams simulated_vehicle(const dynamics::VehicleParams& vehicle
 
 ClosedLoop::ClosedLoop(const dynamics::VehicleParams& vehicle, const dynamics::SimulationParams& simulation,
                        const control::ControllerParams& controller, const plan::ReferenceParams& reference)
+    : ClosedLoop(vehicle, simulated_vehicle(vehicle, simulation), simulation, controller, reference) {}
+
+ClosedLoop::ClosedLoop(const dynamics::VehicleParams& vehicle, const dynamics::VehicleParams& simulated,
+                       const dynamics::SimulationParams& simulation, const control::ControllerParams& controller,
+                       const plan::ReferenceParams& reference)
     : simulation_(simulation),
       reference_params_(reference),
-      model_(simulated_vehicle(vehicle, simulation)),
+      model_(simulated),
       controller_(vehicle, controller, simulation.step_s),
       queue_(reference),
       step_s_(simulation.step_s) {

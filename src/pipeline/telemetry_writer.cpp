@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "tgboa/core/clock.hpp"
+#include "tgboa/flight/control_csv.hpp"
 
 namespace tgboa::pipeline {
 
@@ -60,11 +61,7 @@ TelemetryWriter::TelemetryWriter(const TelemetryOutputs& outputs, std::size_t ca
     if (jsonl_) std::fclose(jsonl_);
     throw;
   }
-  if (csv_) {
-    static constexpr char kHeader[] =
-        "t,x,y,z,phi,theta,psi,x_ref,y_ref,z_ref,psi_ref,u1,u2,u3,u4,w1,w2,w3,w4,region,mode\n";
-    write(csv_, kHeader, sizeof(kHeader) - 1);
-  }
+  if (csv_) write(csv_, flight::kControlCsvHeader.data(), flight::kControlCsvHeader.size());
   line_.reserve(4096);
   agg_.events.reserve(TelemetryAggregates::kMaxEvents);  // the writer must not allocate per event either
 }
@@ -180,12 +177,8 @@ void TelemetryWriter::handle(const ControlRecord& r) {
   ++agg_.control_records;
   if (csv_ == nullptr) return;
   line_.clear();
-  fmt::format_to(std::back_inserter(line_),
-                 "{:.3f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},"
-                 "{:.2f},{:.2f},{:.2f},{:.2f},{},{}\n",
-                 r.t_s, r.p_m[0], r.p_m[1], r.p_m[2], r.euler_rad[0], r.euler_rad[1], r.euler_rad[2], r.p_ref_m[0],
-                 r.p_ref_m[1], r.p_ref_m[2], r.psi_ref_rad, r.u[0], r.u[1], r.u[2], r.u[3], r.w_rad_s[0], r.w_rad_s[1],
-                 r.w_rad_s[2], r.w_rad_s[3], r.region, to_string(r.mode));
+  flight::append_control_csv_row(line_, {r.t_s, r.p_m, r.euler_rad, r.p_ref_m, r.psi_ref_rad, r.u, r.w_rad_s, r.region,
+                                         to_string(r.mode)});
   write(csv_, line_.data(), line_.size());
 }
 

@@ -46,10 +46,12 @@ TEST_F(SimulateCli, CsvHasOneRowPerControlStepWithTheDocumentedColumns) {
   ASSERT_TRUE(std::getline(in, header));
   const auto columns = split(header);
   const std::set<std::string> have(columns.begin(), columns.end());
+  // The one controller CSV schema (the pipeline's control.csv has the same).
   for (const char* c : {"t", "x", "y", "z", "phi", "theta", "psi", "x_ref", "y_ref", "z_ref", "psi_ref", "u1", "u2", "u3",
-                        "u4", "w1", "w2", "w3", "w4"}) {
+                        "u4", "w1", "w2", "w3", "w4", "region", "mode"}) {
     EXPECT_TRUE(have.count(c)) << "missing column " << c;
   }
+  EXPECT_EQ(columns.size(), 21u) << header;
   int rows = 0;
   std::string last;
   for (std::string line; std::getline(in, line);) {
@@ -59,6 +61,8 @@ TEST_F(SimulateCli, CsvHasOneRowPerControlStepWithTheDocumentedColumns) {
   }
   EXPECT_EQ(rows, 2000);  // 2 s at 1 kHz
   EXPECT_NEAR(std::stod(split(last)[0]), 1.999, 1e-9);
+  EXPECT_EQ(split(last).back(), "flying");  // the 25 s plan is still running
+  EXPECT_EQ(split(last)[columns.size() - 2], "0");  // a plain vector has no region
 }
 
 TEST_F(SimulateCli, JsonSummaryHasTheDocumentedShape) {

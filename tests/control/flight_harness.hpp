@@ -1,15 +1,16 @@
 #pragma once
-// A closed loop for tests: reference queue -> controller -> model, stepped at
-// the control period, with the metrics of `tgboa simulate`. Header-only test
-// helper; the CLI has its own loop because it also writes CSV rows.
+// A closed loop for tests: flight::ClosedLoop (reference queue -> controller
+// -> model) flown by flight::fly_plans, the loop `tgboa simulate` uses, with
+// its metrics. Header-only test helper.
 
 #include <Eigen/Core>
 #include <vector>
 
-#include "tgboa/control/backstepping_controller.hpp"
 #include "tgboa/control/controller_params.hpp"
 #include "tgboa/control/tracking_metrics.hpp"
-#include "tgboa/dynamics/quadrotor_model.hpp"
+#include "tgboa/dynamics/simulation_params.hpp"
+#include "tgboa/flight/closed_loop.hpp"
+#include "tgboa/flight/fly.hpp"
 #include "tgboa/plan/reference_queue.hpp"
 
 namespace tgboa::testing {
@@ -36,43 +37,25 @@ struct FlightResult {
 // is when the previous one ends; then keeps hovering until duration_s.
 inline FlightResult fly(const FlightSetup& setup, const std::vector<plan::ReferencePlan>& plans, double duration_s,
                         int record_every = 0) {
-  dynamics::QuadrotorModel model(setup.simulated);
-  model.reset(dynamics::State{});
-  model.set_external_force(setup.wind_force_n);
-  control::BacksteppingController controller(setup.vehicle, setup.control, setup.step_s);
-  plan::ReferenceQueue queue(setup.reference);
-  queue.hold_at(Eigen::Vector3d::Zero());
+  dynamics::SimulationParams simulation;
+  simulation.step_s = setup.step_s;
+  simulation.substeps = setup.substeps;
+  simulation.wind_force_n = {setup.wind_force_n.x(), setup.wind_force_n.y(), setup.wind_force_n.z()};
+  simulation.settle_tolerance_m = setup.tolerance_m;
+  flight::ClosedLoop loop(setup.vehicle, setup.simulated, simulation, setup.control, setup.reference);
   FlightResult result;
   result.metrics = control::TrackingMetrics(setup.tolerance_m);
 
-  std::size_t next_plan = 0;
-  double next_plan_s = 0.0;
-  bool saturated = false;
-  const long long steps = static_cast<long long>(duration_s / setup.step_s + 0.5);
-  for (long long i = 0; i < steps; ++i) {
-    const double t = static_cast<double>(i) * setup.step_s;
-    if (next_plan < plans.size() && t >= next_plan_s - 1e-12) {
-      plan::ReferenceQueue::Start start;
-      start.position_m = model.state().position_m();
-      start.velocity_m_s = model.state().velocity_m_s();
-      queue.start_plan(plans[next_plan], t, start);
-      next_plan_s = t + plans[next_plan].duration_s();
-      ++next_plan;
-    }
-    const control::TrackingReference ref = queue.sample(t);
-    const auto out = controller.compute(model.state(), ref, model.relative_rotor_speed_rad_s(), saturated);
-    const auto status = model.step(out.u, setup.step_s, setup.substeps);
-    if (!status.finite) {
-      result.finite = false;
-      break;
-    }
-    saturated = status.saturated;
-    result.metrics.update(t + setup.step_s, setup.step_s, model.state().position_m(), model.state().euler_rad(), ref,
-                          status.saturated);
-    if (record_every > 0 && i % record_every == 0) result.positions.push_back(model.state().position_m());
-  }
+  const long long steps = flight::steps_for(duration_s, setup.step_s);
+  const flight::Flown flown = flight::fly_plans(loop, plans, steps, [&](const flight::Step& s) {
+    if (!s.finite()) return;
+    result.metrics.update(s.t_s + setup.step_s, setup.step_s, s.loop->state().position_m(),
+                          s.loop->state().euler_rad(), s.result->reference, s.result->status.saturated);
+    if (record_every > 0 && s.index % record_every == 0) result.positions.push_back(s.loop->state().position_m());
+  });
+  result.finite = flown.end != flight::FlyEnd::kDiverged;
   result.metrics.finish(static_cast<double>(steps) * setup.step_s);
-  result.final_state = model.state();
+  result.final_state = loop.state();
   return result;
 }
 

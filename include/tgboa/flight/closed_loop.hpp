@@ -29,6 +29,13 @@ class ClosedLoop {
 
   ClosedLoop(const dynamics::VehicleParams& vehicle, const dynamics::SimulationParams& simulation,
              const control::ControllerParams& controller, const plan::ReferenceParams& reference);
+  // The same with the simulated vehicle given in full (not only its mass
+  // scaled): what the model flies may differ from what the controller
+  // believes in any parameter (tests of robustness). simulation.model_mass_scale
+  // is not applied.
+  ClosedLoop(const dynamics::VehicleParams& vehicle, const dynamics::VehicleParams& simulated,
+             const dynamics::SimulationParams& simulation, const control::ControllerParams& controller,
+             const plan::ReferenceParams& reference);
 
   // Back to t = 0, hovering at the configured initial position.
   void reset() noexcept;
