@@ -5,7 +5,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdio>
@@ -13,7 +12,6 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
-#include <vector>
 
 #include "commands.hpp"
 #include "python_tools.hpp"
@@ -21,6 +19,8 @@
 #include "tgboa/app/profile.hpp"
 #include "tgboa/core/latency_histogram.hpp"
 #include "tgboa/demo/demo_runner.hpp"
+#include "tgboa/demo/world_json.hpp"
+#include "tgboa/demo/world_stats.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
 #include "tgboa/sources/video_frame_source.hpp"
 #include "tgboa/world/world_file.hpp"
@@ -45,49 +45,6 @@ struct DemoOptions {
   bool no_plots = false;
 };
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-
-json world_json(const world::World& w) {
-  json obstacles = json::array();
-  for (const auto& o : w.obstacles) {
-    switch (o.shape) {
-      case world::Obstacle::Shape::kBox:
-        obstacles.push_back({{"shape", "box"}, {"center", vec(o.center_m)}, {"half_extents", vec(o.half_extents_m)}});
-        break;
-      case world::Obstacle::Shape::kPole:
-        obstacles.push_back(
-            {{"shape", "pole"}, {"center", vec(o.center_m)}, {"radius", o.radius_m}, {"height", o.height_m}});
-        break;
-      case world::Obstacle::Shape::kSphere:
-        obstacles.push_back({{"shape", "sphere"}, {"center", vec(o.center_m)}, {"radius", o.radius_m}});
-        break;
-    }
-  }
-  return {{"name", w.name}, {"start", vec(w.start_m)}, {"goal", vec(w.goal_m)}, {"obstacles", obstacles}};
-}
-
-json nullable(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
-json latency_json(const core::LatencyHistogram& h) {
-  return {{"p50", h.percentile_us(0.5)},   {"p90", h.percentile_us(0.9)}, {"p99", h.percentile_us(0.99)},
-          {"p99_9", h.percentile_us(0.999)}, {"max", h.max_us()},         {"frames", h.count()}};
-}
-
-json outcome_json(const demo::FlightOutcome& o) {
-  return {{"success", o.success()},
-          {"reached", o.reached},
-          {"collided", o.collided},
-          {"timed_out", o.timed_out},
-          {"diverged", o.diverged},
-          {"end", o.end_reason()},
-          {"time_to_goal_s", nullable(o.time_to_goal_s)},
-          {"flight_time_s", o.flight_time_s},
-          {"min_clearance_m", nullable(o.min_clearance_m)},
-          {"path_length_m", o.path_length_m},
-          {"final_distance_m", o.final_distance_m},
-          {"final_position_m", vec(o.final_position_m)}};
-}
-
 demo::FlightSettings make_settings(const Profile& profile, const DemoOptions& opt, const std::atomic<bool>& stop) {
   demo::FlightSettings s;
   s.pipeline = pipeline_config(profile, /*lock_step=*/true);
@@ -107,6 +64,23 @@ demo::FlightSettings make_settings(const Profile& profile, const DemoOptions& op
     return std::make_unique<sources::VideoFrameSource>(ingest::VideoSource::open_rtp(port, in), true, 1);
   };
   return s;
+}
+
+// What the statistics take of a flight (the latency histogram is borrowed from f).
+demo::WorldResult world_result(const world::World& w, std::uint32_t seed, const demo::WorldFlight& f,
+                               const demo::FlightOutcome& baseline) {
+  demo::WorldResult r;
+  r.world = w.name;
+  r.seed = seed;
+  r.obstacles = w.obstacles.size();
+  r.flight = f.outcome;
+  r.baseline = baseline;
+  r.replans = f.run.control.replans;
+  r.escapes = f.run.control.escapes;
+  r.time_limit_s = f.time_limit_s;
+  r.latency = &f.run.telemetry.total;
+  r.error = f.error;
+  return r;
 }
 
 void write_json(const std::string& path, const json& j) {
@@ -148,7 +122,7 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
     s.pipeline.telemetry.jsonl_path = opt.out + "/frames.jsonl";
     s.pipeline.telemetry.control_csv_path = opt.out + "/control.csv";
     s.video_path = opt.out + "/camera.mkv";
-    write_json(opt.out + "/world.json", world_json(w));
+    write_json(opt.out + "/world.json", demo::world_json(w));
     std::ofstream(opt.out + "/world.yaml") << world::world_to_yaml(w);
   }
   if (s.pipeline.telemetry.progress) {
@@ -157,21 +131,7 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
   }
   const demo::WorldFlight f = demo::fly_world(w, s);
   const demo::FlightOutcome baseline = demo::fly_baseline(w, s);
-  json j = {{"world", w.name},
-            {"transport", opt.transport},
-            {"obstacles", w.obstacles.size()},
-            {"flight", outcome_json(f.outcome)},
-            {"replans", f.run.control.replans},
-            {"escapes", f.run.control.escapes},
-            {"latency_us", latency_json(f.run.telemetry.total)},
-            {"baseline", outcome_json(baseline)},
-            {"time_limit_s", f.time_limit_s},
-            {"worlds", 1},
-            {"success_rate", f.outcome.success() ? 1.0 : 0.0},
-            {"collision_rate", f.outcome.collided ? 1.0 : 0.0},
-            {"baseline_success_rate", baseline.success() ? 1.0 : 0.0},
-            {"median_time_to_goal_s", nullable(f.outcome.time_to_goal_s)}};
-  if (!f.error.empty()) j["error"] = f.error;
+  const json j = demo::world_result_json(world_result(w, 0, f, baseline), opt.transport);
   if (!opt.out.empty()) {
     json full = j;
     full["pipeline"] = pipeline::summary_json(f.run);
@@ -198,19 +158,9 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
   return kExitOk;
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
 int run_many(const Profile& profile, const DemoOptions& opt, std::atomic<bool>& stop) {
   const demo::FlightSettings s = make_settings(profile, opt, stop);
-  core::LatencyHistogram latency;
-  int successes = 0, collisions = 0, baseline_successes = 0, baseline_collisions = 0, done = 0;
-  std::vector<double> times, baseline_times;
-  json flights = json::array();
+  demo::WorldStats stats(opt.seed, opt.transport);
   const bool bar = !opt.quiet;
   for (int i = 0; i < opt.worlds && !stop.load(); ++i) {
     const std::uint32_t seed = opt.seed + static_cast<std::uint32_t>(i);
@@ -218,65 +168,28 @@ int run_many(const Profile& profile, const DemoOptions& opt, std::atomic<bool>& 
     const demo::WorldFlight f = demo::fly_world(w, s);
     if (stop.load()) break;  // an interrupted flight is not a result
     const demo::FlightOutcome b = demo::fly_baseline(w, s);
-    ++done;
-    successes += f.outcome.success() ? 1 : 0;
-    collisions += f.outcome.collided ? 1 : 0;
-    baseline_successes += b.success() ? 1 : 0;
-    baseline_collisions += b.collided ? 1 : 0;
-    if (f.outcome.success()) times.push_back(f.outcome.time_to_goal_s);
-    if (b.success()) baseline_times.push_back(b.time_to_goal_s);
-    latency.merge(f.run.telemetry.total);
-    flights.push_back({{"seed", seed},
-                       {"obstacles", w.obstacles.size()},
-                       {"flight", outcome_json(f.outcome)},
-                       {"replans", f.run.control.replans},
-                       {"escapes", f.run.control.escapes},
-                       {"latency_p99_us", f.run.telemetry.total.percentile_us(0.99)},
-                       {"baseline", outcome_json(b)}});
-    if (!f.error.empty()) flights.back()["error"] = f.error;
+    stats.add(world_result(w, seed, f, b));
     if (bar) {
       const int width = 30;
       const int filled = (i + 1) * width / opt.worlds;
       std::fprintf(stderr, "\r[%s%s] %d/%d worlds  success %d  collisions %d  (baseline success %d)",
                    std::string(static_cast<std::size_t>(filled), '#').c_str(),
-                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), i + 1, opt.worlds, successes,
-                   collisions, baseline_successes);
+                   std::string(static_cast<std::size_t>(width - filled), '.').c_str(), i + 1, opt.worlds,
+                   stats.successes(), stats.collisions(), stats.baseline_successes());
       std::fflush(stderr);
     }
   }
   if (bar) std::fprintf(stderr, "\n");
-  const double n = std::max(1, done);
-  json j = {{"worlds", done},
-            {"seeds", {opt.seed, opt.seed + static_cast<std::uint32_t>(std::max(done, 1) - 1)}},
-            {"transport", opt.transport},
-            {"success_rate", successes / n},
-            {"collision_rate", collisions / n},
-            {"baseline_success_rate", baseline_successes / n},
-            {"baseline_collision_rate", baseline_collisions / n},
-            {"median_time_to_goal_s", nullable(median(times))},
-            {"baseline_median_time_to_goal_s", nullable(median(baseline_times))},
-            {"latency_us", latency_json(latency)}};
+  const json j = stats.summary_json();
   if (!opt.out.empty()) {
     json full = j;
-    full["flights"] = flights;
+    full["flights"] = stats.flights_json();
     write_json(opt.out + "/worlds.json", full);
   }
   if (opt.json_summary) {
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << fmt::format("{} worlds (seeds {}..{}), {} transport\n", done, opt.seed,
-                             opt.seed + static_cast<std::uint32_t>(std::max(done, 1) - 1), opt.transport);
-    std::cout << fmt::format("{:<28} {:>12} {:>12}\n", "", "tgboa", "baseline");
-    std::cout << fmt::format("{:<28} {:>11.1f}% {:>11.1f}%\n", "success rate", 100.0 * successes / n,
-                             100.0 * baseline_successes / n);
-    std::cout << fmt::format("{:<28} {:>11.1f}% {:>11.1f}%\n", "collision rate", 100.0 * collisions / n,
-                             100.0 * baseline_collisions / n);
-    std::cout << fmt::format("{:<28} {:>12.1f} {:>12.1f}\n", "median time to goal [s]", median(times),
-                             median(baseline_times));
-    std::cout << fmt::format("{:<28} {:>12.0f} {:>12}\n", "latency p99 [us]", latency.percentile_us(0.99), "-");
-    std::cout << fmt::format("latency over {} frames: p50 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us (paper: 26-30 ms)\n",
-                             latency.count(), latency.percentile_us(0.5), latency.percentile_us(0.999),
-                             latency.max_us());
+    std::cout << stats.table_text();
   }
   std::cout.flush();
   return kExitOk;

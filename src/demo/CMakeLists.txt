@@ -4,3 +4,5 @@
 add_library(tgboa_demo STATIC flight_judge.cpp camera_video.cpp world_frame_source.cpp demo_runner.cpp)
 target_link_libraries(tgboa_demo PUBLIC tgboa_world tgboa_vision_cv tgboa_pipeline tgboa_ingest tgboa_flight tgboa_options
                       fmt::fmt)
+# What `tgboa demo` reports: world.json, and the one- and many-world statistics.
+target_sources(tgboa_demo PRIVATE world_json.cpp world_stats.cpp)

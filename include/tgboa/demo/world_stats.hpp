@@ -1,0 +1,92 @@
+#pragma once
+// The statistics of `tgboa demo`: one world's summary, and the success and
+// collision rates, median time to goal and merged latency over many
+// generated worlds, next to the no-avoidance baseline. JSON for --json,
+// summary.json and worlds.json (docs/demo.md); the text table of --worlds.
+// Latency histograms use the run summary's schema (pipeline::histogram_json:
+// count, mean, p50, p90, p99, p999, max; microseconds).
+//
+// Plain values, single-threaded; built on the main thread after the flights.
+
+#include <cstdint>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "tgboa/core/latency_histogram.hpp"
+#include "tgboa/demo/flight_judge.hpp"
+
+namespace tgboa::demo {
+
+// One world's flight and its baseline, as the statistics see them.
+struct WorldResult {
+  std::string world;                  // its name
+  std::uint32_t seed = 0;             // generated worlds
+  std::size_t obstacles = 0;
+  FlightOutcome flight;
+  FlightOutcome baseline;             // straight at the goal, no avoidance
+  std::uint64_t replans = 0;
+  std::uint64_t escapes = 0;
+  double time_limit_s = 0.0;
+  const core::LatencyHistogram* latency = nullptr;  // arrival -> plan; borrowed for the call only
+  std::string error;                  // the flight's error, if any
+};
+
+// {"success", "reached", "collided", "timed_out", "diverged", "end",
+//  "time_to_goal_s" (null if never), "flight_time_s", "min_clearance_m"
+//  (null if no obstacle), "path_length_m", "final_distance_m", "final_position_m"}.
+[[nodiscard]] nlohmann::json outcome_json(const FlightOutcome& o);
+
+// One world's summary (`tgboa demo --json`, summary.json without "pipeline").
+[[nodiscard]] nlohmann::json world_result_json(const WorldResult& r, const std::string& transport);
+
+// The median; NaN for none.
+[[nodiscard]] double median(std::vector<double> v);
+
+class WorldStats {
+ public:
+  WorldStats(std::uint32_t first_seed, std::string transport) : first_seed_(first_seed), transport_(std::move(transport)) {}
+
+  void add(const WorldResult& r);
+
+  [[nodiscard]] int worlds() const noexcept { return worlds_; }
+  [[nodiscard]] int successes() const noexcept { return successes_; }
+  [[nodiscard]] int collisions() const noexcept { return collisions_; }
+  [[nodiscard]] int baseline_successes() const noexcept { return baseline_successes_; }
+  [[nodiscard]] int baseline_collisions() const noexcept { return baseline_collisions_; }
+  // Over max(1, worlds()).
+  [[nodiscard]] double success_rate() const noexcept;
+  [[nodiscard]] double collision_rate() const noexcept;
+  [[nodiscard]] double baseline_success_rate() const noexcept;
+  [[nodiscard]] double baseline_collision_rate() const noexcept;
+  // Of the successful flights; NaN when none succeeded.
+  [[nodiscard]] double median_time_to_goal_s() const { return median(times_s_); }
+  [[nodiscard]] double baseline_median_time_to_goal_s() const { return median(baseline_times_s_); }
+  [[nodiscard]] const core::LatencyHistogram& latency() const noexcept { return latency_; }
+  // Seed of the last world added (the first before any).
+  [[nodiscard]] std::uint32_t last_seed() const noexcept;
+
+  // {"worlds", "seeds": [first, last], "transport", the four rates, the two
+  // medians, "latency_us"} (--json, worlds.json).
+  [[nodiscard]] nlohmann::json summary_json() const;
+  // One row per world added: {"seed", "obstacles", "flight", "replans",
+  // "escapes", "latency_us", "baseline", "error"?} (worlds.json "flights").
+  [[nodiscard]] const nlohmann::json& flights_json() const noexcept { return flights_; }
+  // The table the command prints.
+  [[nodiscard]] std::string table_text() const;
+
+ private:
+  std::uint32_t first_seed_;
+  std::string transport_;
+  int worlds_ = 0;
+  int successes_ = 0;
+  int collisions_ = 0;
+  int baseline_successes_ = 0;
+  int baseline_collisions_ = 0;
+  std::vector<double> times_s_;
+  std::vector<double> baseline_times_s_;
+  core::LatencyHistogram latency_;
+  nlohmann::json flights_ = nlohmann::json::array();
+};
+
+}  // namespace tgboa::demo

@@ -1,0 +1,126 @@
+#include "tgboa/demo/world_stats.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "tgboa/pipeline/run_summary.hpp"
+
+namespace tgboa::demo {
+
+namespace {
+
+using nlohmann::json;
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+json nullable(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json latency_or_empty(const core::LatencyHistogram* h) {
+  return pipeline::histogram_json(h != nullptr ? *h : core::LatencyHistogram{});
+}
+
+}  // namespace
+
+json outcome_json(const FlightOutcome& o) {
+  return {{"success", o.success()},
+          {"reached", o.reached},
+          {"collided", o.collided},
+          {"timed_out", o.timed_out},
+          {"diverged", o.diverged},
+          {"end", o.end_reason()},
+          {"time_to_goal_s", nullable(o.time_to_goal_s)},
+          {"flight_time_s", o.flight_time_s},
+          {"min_clearance_m", nullable(o.min_clearance_m)},
+          {"path_length_m", o.path_length_m},
+          {"final_distance_m", o.final_distance_m},
+          {"final_position_m", vec(o.final_position_m)}};
+}
+
+json world_result_json(const WorldResult& r, const std::string& transport) {
+  json j = {{"world", r.world},
+            {"transport", transport},
+            {"obstacles", r.obstacles},
+            {"flight", outcome_json(r.flight)},
+            {"replans", r.replans},
+            {"escapes", r.escapes},
+            {"latency_us", latency_or_empty(r.latency)},
+            {"baseline", outcome_json(r.baseline)},
+            {"time_limit_s", r.time_limit_s},
+            {"worlds", 1},
+            {"success_rate", r.flight.success() ? 1.0 : 0.0},
+            {"collision_rate", r.flight.collided ? 1.0 : 0.0},
+            {"baseline_success_rate", r.baseline.success() ? 1.0 : 0.0},
+            {"median_time_to_goal_s", nullable(r.flight.time_to_goal_s)}};
+  if (!r.error.empty()) j["error"] = r.error;
+  return j;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void WorldStats::add(const WorldResult& r) {
+  ++worlds_;
+  successes_ += r.flight.success() ? 1 : 0;
+  collisions_ += r.flight.collided ? 1 : 0;
+  baseline_successes_ += r.baseline.success() ? 1 : 0;
+  baseline_collisions_ += r.baseline.collided ? 1 : 0;
+  if (r.flight.success()) times_s_.push_back(r.flight.time_to_goal_s);
+  if (r.baseline.success()) baseline_times_s_.push_back(r.baseline.time_to_goal_s);
+  if (r.latency != nullptr) latency_.merge(*r.latency);
+  flights_.push_back({{"seed", r.seed},
+                      {"obstacles", r.obstacles},
+                      {"flight", outcome_json(r.flight)},
+                      {"replans", r.replans},
+                      {"escapes", r.escapes},
+                      {"latency_us", latency_or_empty(r.latency)},
+                      {"baseline", outcome_json(r.baseline)}});
+  if (!r.error.empty()) flights_.back()["error"] = r.error;
+}
+
+double WorldStats::success_rate() const noexcept { return successes_ / static_cast<double>(std::max(1, worlds_)); }
+double WorldStats::collision_rate() const noexcept { return collisions_ / static_cast<double>(std::max(1, worlds_)); }
+double WorldStats::baseline_success_rate() const noexcept {
+  return baseline_successes_ / static_cast<double>(std::max(1, worlds_));
+}
+double WorldStats::baseline_collision_rate() const noexcept {
+  return baseline_collisions_ / static_cast<double>(std::max(1, worlds_));
+}
+
+std::uint32_t WorldStats::last_seed() const noexcept {
+  return first_seed_ + static_cast<std::uint32_t>(std::max(worlds_, 1) - 1);
+}
+
+json WorldStats::summary_json() const {
+  return {{"worlds", worlds_},
+          {"seeds", {first_seed_, last_seed()}},
+          {"transport", transport_},
+          {"success_rate", success_rate()},
+          {"collision_rate", collision_rate()},
+          {"baseline_success_rate", baseline_success_rate()},
+          {"baseline_collision_rate", baseline_collision_rate()},
+          {"median_time_to_goal_s", nullable(median_time_to_goal_s())},
+          {"baseline_median_time_to_goal_s", nullable(baseline_median_time_to_goal_s())},
+          {"latency_us", pipeline::histogram_json(latency_)}};
+}
+
+std::string WorldStats::table_text() const {
+  std::string s = fmt::format("{} worlds (seeds {}..{}), {} transport\n", worlds_, first_seed_, last_seed(), transport_);
+  s += fmt::format("{:<28} {:>12} {:>12}\n", "", "tgboa", "baseline");
+  s += fmt::format("{:<28} {:>11.1f}% {:>11.1f}%\n", "success rate", 100.0 * success_rate(),
+                   100.0 * baseline_success_rate());
+  s += fmt::format("{:<28} {:>11.1f}% {:>11.1f}%\n", "collision rate", 100.0 * collision_rate(),
+                   100.0 * baseline_collision_rate());
+  s += fmt::format("{:<28} {:>12.1f} {:>12.1f}\n", "median time to goal [s]", median_time_to_goal_s(),
+                   baseline_median_time_to_goal_s());
+  s += fmt::format("{:<28} {:>12.0f} {:>12}\n", "latency p99 [us]", latency_.percentile_us(0.99), "-");
+  s += fmt::format("latency over {} frames: p50 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us (paper: 26-30 ms)\n",
+                   latency_.count(), latency_.percentile_us(0.5), latency_.percentile_us(0.999), latency_.max_us());
+  return s;
+}
+
+}  // namespace tgboa::demo

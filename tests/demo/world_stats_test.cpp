@@ -1,0 +1,145 @@
+// demo::WorldStats and the demo's JSON: rates over max(1, worlds), medians of
+// the successful flights only, merged latency in the run summary's histogram
+// schema, the flights table.
+
+#include "tgboa/demo/world_stats.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace tgboa::demo {
+namespace {
+
+FlightOutcome reached(double t_s) {
+  FlightOutcome o;
+  o.reached = true;
+  o.time_to_goal_s = t_s;
+  o.flight_time_s = t_s;
+  o.min_clearance_m = 0.7;
+  return o;
+}
+
+FlightOutcome crashed() {
+  FlightOutcome o;
+  o.collided = true;
+  o.flight_time_s = 3.0;
+  return o;
+}
+
+core::LatencyHistogram latency(std::int64_t us, int n) {
+  core::LatencyHistogram h;
+  for (int i = 0; i < n; ++i) h.record_ns(us * 1000);
+  return h;
+}
+
+TEST(Median, OfNoneIsNanOfEvenIsTheMiddlePair) {
+  EXPECT_TRUE(std::isnan(median({})));
+  EXPECT_DOUBLE_EQ(median({3.0, 1.0, 2.0}), 2.0);
+  EXPECT_DOUBLE_EQ(median({4.0, 1.0, 3.0, 2.0}), 2.5);
+}
+
+TEST(WorldStats, CountsRatesAndMedians) {
+  WorldStats stats(7, "direct");
+  const auto h1 = latency(100, 10);
+  const auto h2 = latency(300, 30);
+  WorldResult a;
+  a.seed = 7;
+  a.flight = reached(10.0);
+  a.baseline = crashed();
+  a.latency = &h1;
+  stats.add(a);
+  WorldResult b;
+  b.seed = 8;
+  b.flight = crashed();
+  b.baseline = reached(8.0);
+  b.latency = &h2;
+  b.error = "boom";
+  stats.add(b);
+  WorldResult c;
+  c.seed = 9;
+  c.flight = reached(14.0);
+  c.baseline = reached(6.0);
+  stats.add(c);  // no latency: counts, merges nothing
+
+  EXPECT_EQ(stats.worlds(), 3);
+  EXPECT_DOUBLE_EQ(stats.success_rate(), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(stats.collision_rate(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(stats.baseline_success_rate(), 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(stats.baseline_collision_rate(), 1.0 / 3.0);
+  EXPECT_DOUBLE_EQ(stats.median_time_to_goal_s(), 12.0);
+  EXPECT_DOUBLE_EQ(stats.baseline_median_time_to_goal_s(), 7.0);
+  EXPECT_EQ(stats.latency().count(), 40u);
+  EXPECT_EQ(stats.last_seed(), 9u);
+
+  const nlohmann::json j = stats.summary_json();
+  EXPECT_EQ(j["worlds"], 3);
+  EXPECT_EQ(j["seeds"][0], 7);
+  EXPECT_EQ(j["seeds"][1], 9);
+  EXPECT_EQ(j["transport"], "direct");
+  EXPECT_DOUBLE_EQ(j["median_time_to_goal_s"].get<double>(), 12.0);
+  const auto& flights = stats.flights_json();
+  ASSERT_EQ(flights.size(), 3u);
+  EXPECT_EQ(flights[1]["error"], "boom");
+  EXPECT_FALSE(flights[0].contains("error"));
+  EXPECT_EQ(flights[0]["latency_us"]["count"], 10);
+  EXPECT_EQ(flights[2]["latency_us"]["count"], 0);
+}
+
+// One schema for latency everywhere (pipeline::histogram_json).
+TEST(WorldStats, LatencyUsesTheRunSummarySchema) {
+  WorldStats stats(1, "rtp");
+  const auto h = latency(250, 5);
+  WorldResult r;
+  r.flight = reached(5.0);
+  r.latency = &h;
+  stats.add(r);
+  const nlohmann::json lat = stats.summary_json()["latency_us"];
+  for (const char* k : {"count", "mean", "p50", "p90", "p99", "p999", "max"}) EXPECT_TRUE(lat.contains(k)) << k;
+  EXPECT_FALSE(lat.contains("frames"));
+  EXPECT_FALSE(lat.contains("p99_9"));
+  EXPECT_EQ(lat["count"], 5);
+}
+
+TEST(WorldStats, EmptyHasZeroRatesAndNullMedians) {
+  const WorldStats stats(4, "direct");
+  EXPECT_DOUBLE_EQ(stats.success_rate(), 0.0);
+  const nlohmann::json j = stats.summary_json();
+  EXPECT_TRUE(j["median_time_to_goal_s"].is_null());
+  EXPECT_EQ(j["seeds"][1], 4);
+  EXPECT_NE(stats.table_text().find("0 worlds (seeds 4..4), direct transport"), std::string::npos);
+}
+
+TEST(WorldResultJson, OneWorldSummary) {
+  const auto h = latency(120, 3);
+  WorldResult r;
+  r.world = "w1";
+  r.obstacles = 12;
+  r.flight = reached(9.5);
+  r.baseline = crashed();
+  r.replans = 4;
+  r.time_limit_s = 60.0;
+  r.latency = &h;
+  const nlohmann::json j = world_result_json(r, "direct");
+  EXPECT_EQ(j["world"], "w1");
+  EXPECT_EQ(j["obstacles"], 12);
+  EXPECT_EQ(j["worlds"], 1);
+  EXPECT_DOUBLE_EQ(j["success_rate"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(j["baseline_success_rate"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(j["median_time_to_goal_s"].get<double>(), 9.5);
+  EXPECT_EQ(j["latency_us"]["count"], 3);
+  EXPECT_TRUE(j["flight"]["success"].get<bool>());
+  EXPECT_EQ(j["baseline"]["end"], crashed().end_reason());
+  EXPECT_FALSE(j.contains("error"));
+}
+
+TEST(OutcomeJson, NonFiniteFiguresAreNull) {
+  const nlohmann::json j = outcome_json(crashed());
+  EXPECT_TRUE(j["time_to_goal_s"].is_null());
+  EXPECT_TRUE(j["min_clearance_m"].is_null());  // infinity: no obstacle came near
+  EXPECT_FALSE(j["success"].get<bool>());
+  EXPECT_TRUE(j["collided"].get<bool>());
+}
+
+}  // namespace
+}  // namespace tgboa::demo
