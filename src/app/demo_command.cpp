@@ -1,12 +1,9 @@
 // tgboa demo [--world FILE | --seed N] [--worlds K] [--transport direct|rtp] [--out DIR] [--json]
 // The closed loop of issue 5: a world the camera sees, flown through the
-// real pipeline. Wiring only: profile, world, outputs, table; the flight is
-// demo::fly_world.
-
-#include <fmt/format.h>
+// real pipeline. Wiring only: profile, world, outputs; the flight is
+// demo::fly_world, the statistics and their JSON/text demo::WorldStats.
 
 #include <atomic>
-#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -17,7 +14,6 @@
 #include "python_tools.hpp"
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
-#include "tgboa/core/latency_histogram.hpp"
 #include "tgboa/demo/demo_runner.hpp"
 #include "tgboa/demo/world_json.hpp"
 #include "tgboa/demo/world_stats.hpp"
@@ -73,6 +69,7 @@ demo::WorldResult world_result(const world::World& w, std::uint32_t seed, const 
   r.world = w.name;
   r.seed = seed;
   r.obstacles = w.obstacles.size();
+  r.goal_distance_m = (w.goal_m - w.start_m).norm();
   r.flight = f.outcome;
   r.baseline = baseline;
   r.replans = f.run.control.replans;
@@ -87,25 +84,6 @@ void write_json(const std::string& path, const json& j) {
   std::ofstream out(path);
   out << j.dump(2) << "\n";
   if (!out) throw std::runtime_error(path + ": cannot write");
-}
-
-std::string text_summary(const world::World& w, const demo::WorldFlight& f) {
-  const demo::FlightOutcome& o = f.outcome;
-  const core::LatencyHistogram& total = f.run.telemetry.total;
-  std::string s = fmt::format("world {}: {} obstacles, goal {:.1f} m ahead\n", w.name, w.obstacles.size(),
-                              (w.goal_m - w.start_m).norm());
-  s += fmt::format("flight: {} ({}), {} collision{}, min clearance {:.2f} m, ", o.success() ? "SUCCESS" : "FAILED",
-                   o.end_reason(), o.collided ? 1 : 0, o.collided ? "" : "s", o.min_clearance_m);
-  s += std::isfinite(o.time_to_goal_s) ? fmt::format("time to goal {:.1f} s", o.time_to_goal_s)
-                                       : fmt::format("flew {:.1f} s, {:.1f} m short", o.flight_time_s,
-                                                     o.final_distance_m);
-  s += fmt::format(", path {:.1f} m, {} replans, {} escape climbs\n", o.path_length_m, f.run.control.replans,
-                   f.run.control.escapes);
-  s += fmt::format("latency (arrival -> plan): p50 {:.0f} us  p99 {:.0f} us  p99.9 {:.0f} us  max {:.0f} us over {} "
-                   "frames (paper: 26-30 ms per frame)\n",
-                   total.percentile_us(0.5), total.percentile_us(0.99), total.percentile_us(0.999), total.max_us(),
-                   total.count());
-  return s;
 }
 
 void plot_outputs(const std::string& dir, const std::string& title) {
@@ -131,7 +109,8 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
   }
   const demo::WorldFlight f = demo::fly_world(w, s);
   const demo::FlightOutcome baseline = demo::fly_baseline(w, s);
-  const json j = demo::world_result_json(world_result(w, 0, f, baseline), opt.transport);
+  const demo::WorldResult result = world_result(w, 0, f, baseline);
+  const json j = demo::world_result_json(result, opt.transport);
   if (!opt.out.empty()) {
     json full = j;
     full["pipeline"] = pipeline::summary_json(f.run);
@@ -141,9 +120,7 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
   if (opt.json_summary) {
     std::cout << j.dump() << "\n";
   } else {
-    std::cout << text_summary(w, f);
-    std::cout << fmt::format("baseline (straight at the goal, no avoidance): {} ({})\n",
-                             baseline.success() ? "success" : "failed", baseline.end_reason());
+    std::cout << demo::world_result_text(result);
     if (!opt.out.empty()) {
       std::cout << "outputs in " << opt.out
                 << ": path.png (top and side view), flight.png (Figure 7 style), camera.mkv (annotated camera view), "

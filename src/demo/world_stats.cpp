@@ -56,6 +56,25 @@ json world_result_json(const WorldResult& r, const std::string& transport) {
   return j;
 }
 
+std::string world_result_text(const WorldResult& r) {
+  const FlightOutcome& o = r.flight;
+  const core::LatencyHistogram total = r.latency != nullptr ? *r.latency : core::LatencyHistogram{};
+  std::string s = fmt::format("world {}: {} obstacles, goal {:.1f} m ahead\n", r.world, r.obstacles, r.goal_distance_m);
+  s += fmt::format("flight: {} ({}), {} collision{}, min clearance {:.2f} m, ", o.success() ? "SUCCESS" : "FAILED",
+                   o.end_reason(), o.collided ? 1 : 0, o.collided ? "" : "s", o.min_clearance_m);
+  s += std::isfinite(o.time_to_goal_s) ? fmt::format("time to goal {:.1f} s", o.time_to_goal_s)
+                                       : fmt::format("flew {:.1f} s, {:.1f} m short", o.flight_time_s,
+                                                     o.final_distance_m);
+  s += fmt::format(", path {:.1f} m, {} replans, {} escape climbs\n", o.path_length_m, r.replans, r.escapes);
+  s += fmt::format("latency (arrival -> plan): p50 {:.0f} us  p99 {:.0f} us  p99.9 {:.0f} us  max {:.0f} us over {} "
+                   "frames (paper: 26-30 ms per frame)\n",
+                   total.percentile_us(0.5), total.percentile_us(0.99), total.percentile_us(0.999), total.max_us(),
+                   total.count());
+  s += fmt::format("baseline (straight at the goal, no avoidance): {} ({})\n",
+                   r.baseline.success() ? "success" : "failed", r.baseline.end_reason());
+  return s;
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());

@@ -133,6 +133,27 @@ TEST(WorldResultJson, OneWorldSummary) {
   EXPECT_FALSE(j.contains("error"));
 }
 
+TEST(WorldResultText, SaysWhatHappenedAndHowFast) {
+  const auto h = latency(500, 4);
+  WorldResult r;
+  r.world = "w9";
+  r.obstacles = 3;
+  r.goal_distance_m = 60.0;
+  r.flight = reached(12.34);
+  r.baseline = crashed();
+  r.replans = 7;
+  r.escapes = 1;
+  r.latency = &h;
+  const std::string t = world_result_text(r);
+  EXPECT_NE(t.find("world w9: 3 obstacles, goal 60.0 m ahead\n"), std::string::npos) << t;
+  EXPECT_NE(t.find("flight: SUCCESS (goal), 0 collisions, min clearance 0.70 m, time to goal 12.3 s"),
+            std::string::npos)
+      << t;
+  EXPECT_NE(t.find("7 replans, 1 escape climbs"), std::string::npos) << t;
+  EXPECT_NE(t.find("over 4 frames"), std::string::npos) << t;
+  EXPECT_NE(t.find("baseline (straight at the goal, no avoidance): failed (collision)"), std::string::npos) << t;
+}
+
 TEST(OutcomeJson, NonFiniteFiguresAreNull) {
   const nlohmann::json j = outcome_json(crashed());
   EXPECT_TRUE(j["time_to_goal_s"].is_null());

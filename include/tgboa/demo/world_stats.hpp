@@ -23,6 +23,7 @@ struct WorldResult {
   std::string world;                  // its name
   std::uint32_t seed = 0;             // generated worlds
   std::size_t obstacles = 0;
+  double goal_distance_m = 0.0;       // start to goal, straight
   FlightOutcome flight;
   FlightOutcome baseline;             // straight at the goal, no avoidance
   std::uint64_t replans = 0;
@@ -39,6 +40,11 @@ struct WorldResult {
 
 // One world's summary (`tgboa demo --json`, summary.json without "pipeline").
 [[nodiscard]] nlohmann::json world_result_json(const WorldResult& r, const std::string& transport);
+
+// One world's summary as the command prints it: the world, the flight
+// (success, collisions, clearance, time to goal, path, replans, escape
+// climbs), the latency percentiles and the baseline's result.
+[[nodiscard]] std::string world_result_text(const WorldResult& r);
 
 // The median; NaN for none.
 [[nodiscard]] double median(std::vector<double> v);
