@@ -57,6 +57,9 @@ tgboa_add_test(pipeline_alloc_test SOURCES pipeline/allocation_test.cpp LIBS tgb
 tgboa_add_test(goal_planner_test SOURCES pipeline/goal_planner_test.cpp LIBS tgboa_pipeline LABELS unit)
 tgboa_add_test(simulate_cli_test SOURCES app/simulate_cli_test.cpp LIBS nlohmann_json::nlohmann_json LABELS cli)
 add_dependencies(simulate_cli_test tgboa)
+# `tgboa params --config` on the profile corpus: accepted, or one printable line and exit 2.
+tgboa_add_test(params_cli_test SOURCES app/params_cli_test.cpp LABELS cli)
+add_dependencies(params_cli_test tgboa)
 # The ingest -> pipeline adapter (src/sources) on a short recorded file.
 tgboa_add_test(sources_test SOURCES sources/video_frame_source_test.cpp LIBS tgboa_sources LABELS unit)
 tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp

@@ -156,6 +156,38 @@ TEST(WorldFile, UnreadableFileIsOneClearLine) {
   EXPECT_THROW((void)load_world(std::filesystem::temp_directory_path()), core::ConfigError);  // a directory
 }
 
+// A message quotes keys, values and the origin escaped (core::printable): one
+// line of printable ASCII, never cut at a NUL byte, never empty.
+bool printable_line(const std::string& s) {
+  if (s.empty()) return false;
+  for (const char c : s) {
+    if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) >= 0x7f) return false;
+  }
+  return true;
+}
+
+TEST(WorldFile, MessagesQuoteInputPrintably) {
+  using namespace std::string_literals;
+  const std::string unknown = error_message("start: [0, 0, 1]\ngoal: [1, 0, 1]\n'\0\0\0c': 1\n"s);
+  EXPECT_NE(unknown.find("unknown key '\\x00\\x00\\x00c'"), std::string::npos) << unknown;
+  const std::string control = error_message(with_obstacle("box: {\"\\x01size\": [1, 1, 1]}"));
+  EXPECT_EQ(error_key(with_obstacle("box: {\"\\x01size\": [1, 1, 1]}")), "obstacles[1].box.\\x01size");
+  EXPECT_EQ(error_key(with_obstacle("sphere: {\"\\e[2J\": 1, center: [1, 2, 3]}")), "obstacles[1].sphere.\\x1b[2J");
+  const std::string number = error_message(with_obstacle("sphere: {center: [\"1\\n2\", 0, 1], radius: 1}"));
+  EXPECT_NE(number.find("'1\\n2' is not a number"), std::string::npos) << number;
+  const std::string kind = error_message(with_obstacle("\"cub\\xe9\": {center: [1, 2, 3]}"));
+  EXPECT_NE(kind.find("unknown obstacle 'cub\\xc3\\xa9'"), std::string::npos) << kind;  // UTF-8 as its bytes
+  for (const std::string& m : {unknown, control, number, kind, error_message("\0"s), error_message("start: [\0"s)}) {
+    EXPECT_TRUE(printable_line(m)) << m;
+  }
+  try {
+    (void)parse_world_yaml("[1]", "dir/\nworld\x7f.yaml");
+    FAIL();
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("(dir/\\nworld\\x7f.yaml)"), std::string::npos) << e.what();
+  }
+}
+
 TEST(WorldFile, BuiltInWorldsLoadAndNameThemselves) {
   const std::filesystem::path dir = std::filesystem::path(TGBOA_SOURCE_DIR) / "pipelines" / "worlds";
   for (const char* name : {"wall", "empty", "forest"}) {
