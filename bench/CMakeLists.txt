@@ -1,6 +1,6 @@
 # Google Benchmark binaries; each checks its own output (SkipWithError) and
 # reports heap allocations per iteration through tgboa_alloc_counter
-# (tests/support, so the zero-allocation tests share it).
+# (src/bench, shared with the zero-allocation tests).
 
 add_executable(vision_bench vision_bench.cpp)
 target_link_libraries(vision_bench PRIVATE tgboa_plan tgboa_test_support tgboa_alloc_counter benchmark::benchmark ${OpenCV_LIBS})

@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "support/alloc_counter.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/control/backstepping_controller.hpp"
 #include "tgboa/dynamics/quadrotor_model.hpp"
 #include "tgboa/plan/reference_queue.hpp"

@@ -15,7 +15,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "support/alloc_counter.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/core/spsc_ring.hpp"
 
 namespace {

@@ -11,7 +11,7 @@
 #include <map>
 #include <vector>
 
-#include "support/alloc_counter.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"

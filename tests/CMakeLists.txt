@@ -21,11 +21,8 @@ add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_p
 target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_vision_cv tgboa_options ${OpenCV_LIBS})
 target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})
 
-# Replaces global operator new/delete with counting versions: link it only
-# into binaries that measure allocations.
-add_library(tgboa_alloc_counter STATIC support/alloc_counter.cpp)
-target_link_libraries(tgboa_alloc_counter PUBLIC tgboa_options)
-target_include_directories(tgboa_alloc_counter PUBLIC ${PROJECT_SOURCE_DIR}/tests)
+# tgboa_alloc_counter (src/bench): the counting global operator new, linked
+# only into binaries that measure allocations.
 
 tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_test.cpp core/spsc_ring_test.cpp
                core/pacer_test.cpp core/printable_test.cpp LIBS tgboa_core LABELS unit)
@@ -73,6 +70,9 @@ add_dependencies(fault_test tgboa)
 tgboa_add_test(run_cli_test SOURCES app/run_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS integration)
 add_dependencies(run_cli_test tgboa)
+# The bench module (src/bench): the stock chain, frames from the plan thread, the report, the probe client.
+tgboa_add_test(bench_test SOURCES bench/stock_chain_test.cpp bench/pipeline_frame_test.cpp bench/path_report_test.cpp
+               bench/alloc_probe_test.cpp LIBS tgboa_bench tgboa_alloc_counter LABELS unit)
 tgboa_add_test(bench_cli_test SOURCES app/bench_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS bench)
 add_dependencies(bench_cli_test tgboa)

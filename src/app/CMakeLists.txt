@@ -22,13 +22,10 @@ set_target_properties(tgboa PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY
 
 # Shared by `tgboa simulate --plot` and `tgboa bench`: finds python and runs the scripts in tools/.
 target_sources(tgboa_app_lib PRIVATE python_tools.cpp)
-# `tgboa bench`: the end-to-end benchmark beside the stock path (docs/benchmarks.md; tools/plot_bench.py).
-target_sources(tgboa_app_lib PRIVATE bench_command.cpp bench_runs.cpp bench_stock_path.cpp)
-# Its allocations per frame come from this helper process, which carries the
-# counting allocator (the tgboa executable must not); building tgboa builds it.
-add_executable(tgboa_bench_allocs bench_allocs_main.cpp ${PROJECT_SOURCE_DIR}/tests/support/alloc_counter.cpp)
-target_link_libraries(tgboa_bench_allocs PRIVATE tgboa_app_lib)
-target_include_directories(tgboa_bench_allocs PRIVATE ${PROJECT_SOURCE_DIR}/tests ${CMAKE_CURRENT_SOURCE_DIR})
-set_target_properties(tgboa_bench_allocs PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+# `tgboa bench`: flags -> bench::run_bench() (src/bench; docs/benchmarks.md; tools/plot_bench.py).
+target_sources(tgboa_app_lib PRIVATE bench_command.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_bench)
+# Its allocations per frame come from the probe process of src/bench, which
+# carries the counting allocator (the tgboa executable must not); building tgboa builds it.
 target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_BENCH_ALLOCS_PATH="$<TARGET_FILE:tgboa_bench_allocs>")
 add_dependencies(tgboa tgboa_bench_allocs)

@@ -86,5 +86,21 @@ TEST_F(BenchCli, BadArgumentsAreOneLineAndExitTwo) {
   EXPECT_NE(r.err.find("--out"), std::string::npos) << r.err;
 }
 
+// The counting allocator (tgboa_alloc_counter) is linked into the probe
+// that `tgboa bench` runs, never into tgboa itself.
+TEST(BenchCliBinaries, OnlyTheProbeCarriesTheCountingAllocator) {
+  if (run_command("command -v nm").exit_code != 0) GTEST_SKIP() << "nm (binutils) is not installed";
+  const std::string cli = TGBOA_CLI_PATH;
+  const std::string probe = std::filesystem::path(cli).parent_path() / "tgboa_bench_allocs";
+  const auto count = [](const std::string& exe) {
+    // In a group: run_command's redirections (stdin /dev/null) must not reach grep.
+    return run_command("{ nm -C " + shell_quote(exe) + " | grep -c 'tgboa::bench::allocation_count'; }");
+  };
+  const auto in_cli = count(cli);
+  EXPECT_EQ(in_cli.out, "0\n") << "tgboa links the counting operator new" << in_cli.err;
+  const auto in_probe = count(probe);
+  EXPECT_NE(in_probe.out, "0\n") << probe << " lacks the counting allocator (or is stripped)" << in_probe.err;
+}
+
 }  // namespace
 }  // namespace tgboa::app

@@ -9,7 +9,7 @@
 #include <string>
 
 #include "control/flight_harness.hpp"
-#include "support/alloc_counter.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 
 namespace tgboa::control {
 namespace {

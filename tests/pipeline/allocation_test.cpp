@@ -7,9 +7,9 @@
 
 #include <filesystem>
 
-#include "support/alloc_counter.hpp"
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 

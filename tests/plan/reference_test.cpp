@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "support/alloc_counter.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/plan/reference_plan.hpp"
 #include "tgboa/plan/reference_queue.hpp"
 #include "tgboa/plan/reference_segment.hpp"

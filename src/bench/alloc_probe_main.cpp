@@ -1,9 +1,9 @@
 // tgboa_bench_allocs FILE [--warmup N] [--config FILE]
 // The allocation figures of `tgboa bench`, measured in a process of their
 // own because they need a counting allocator, which the tgboa executable must
-// not carry: this binary links tests/support/alloc_counter.cpp (global
-// operator new counted) and, outside sanitizer builds, interposes malloc
-// (every library's heap use, GStreamer and libav included).
+// not carry: this binary links tgboa_alloc_counter (src/bench/alloc_counter.cpp,
+// global operator new counted) and, outside sanitizer builds, interposes
+// malloc (every library's heap use, GStreamer and libav included).
 // It replays FILE through run_pipeline() in lock-step (no JSONL), then runs
 // the stock path on it, and counts allocations per frame after N warm-up
 // frames. Prints one JSON object on stdout; exit 2 on bad arguments.
@@ -16,11 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "bench_runs.hpp"
-#include "bench_stock_path.hpp"
-#include "support/alloc_counter.hpp"
+#include "tgboa/app/profile.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
+#include "tgboa/bench/pipeline_runs.hpp"
+#include "tgboa/bench/stock_path.hpp"
 #include "tgboa/core/config_error.hpp"
-#include "video_frame_source.hpp"
+#include "tgboa/sources/video_frame_source.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define TGBOA_COUNT_MALLOC 0
@@ -173,23 +174,25 @@ int main(int argc, char** argv) {
     Window ours;
     ours.warmup = warmup;
     {
-      app::VideoFrameSource video(ingest::VideoSource::open_file(file, false, profile.ingest), false, 1);
+      sources::VideoFrameSource video(ingest::VideoSource::open_file(file, false, profile.ingest), false, 1);
       CountingSource source(video, ours);
-      const pipeline::RunResult r = pipeline::run_pipeline(app::bench::bench_config(profile, true, ""), source);
+      const pipeline::RunResult r =
+          pipeline::run_pipeline(bench::bench_config(app::pipeline_config(profile, true), true, ""), source);
+      if (r.error) throw std::runtime_error(r.error->stage + ": " + r.error->what);
       if (!r.source_end.ok) throw std::runtime_error(r.source_end.message);
     }
     Window stock;
     stock.warmup = warmup;
-    app::bench::StockOptions opt;
+    bench::StockOptions opt;
     opt.check_against_our_kernels = false;
     opt.expected_frames = 1 << 20;
     opt.after_frame = [&stock](std::uint64_t seq) { stock.on_frame(seq); };
-    (void)app::bench::run_stock_path(file, profile, opt);
+    (void)bench::run_stock_path(file, {profile.vision, profile.camera, profile.plan}, opt);
     const nlohmann::json j = {
         {"pipeline", ours.json("run_pipeline lock-step replay of the file (no JSONL), all threads of the process")},
         {"stock", stock.json("stock path loop (decode to BGR, cvtColor, threshold, CC, countNonZero)")},
         {"malloc_counted", TGBOA_COUNT_MALLOC != 0},
-        {"source", "tgboa_bench_allocs (tests/support/alloc_counter.cpp + malloc interposition)"}};
+        {"source", "tgboa_bench_allocs (src/bench/alloc_counter.cpp + malloc interposition)"}};
     std::printf("%s\n", j.dump(2).c_str());
     return 0;
   } catch (const core::ConfigError& e) {

@@ -1,4 +1,4 @@
-#include "support/alloc_counter.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
 
 #include <atomic>
 #include <cstdlib>
