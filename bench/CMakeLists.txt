@@ -3,7 +3,9 @@
 # (src/bench, shared with the zero-allocation tests).
 
 add_executable(vision_bench vision_bench.cpp)
-target_link_libraries(vision_bench PRIVATE tgboa_plan tgboa_test_support tgboa_alloc_counter benchmark::benchmark ${OpenCV_LIBS})
+# The stock chain it times beside ours is tgboa_bench's (the one `tgboa bench` runs).
+target_link_libraries(vision_bench PRIVATE tgboa_plan tgboa_bench tgboa_test_support tgboa_alloc_counter
+                      benchmark::benchmark ${OpenCV_LIBS})
 
 add_executable(control_bench control_bench.cpp)
 target_link_libraries(control_bench PRIVATE tgboa_plan tgboa_control tgboa_dynamics tgboa_alloc_counter benchmark::benchmark)

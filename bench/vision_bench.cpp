@@ -1,9 +1,9 @@
 // Vision chain benchmarks: every stage kernel and the whole chain at three
 // frame sizes, beside the stock OpenCV chain a user would write
-// (cvtColor -> threshold OTSU -> connectedComponentsWithStats -> per-region
-// countNonZero), on the same seeded frames in the same binary. Each benchmark
-// checks its result against OpenCV before timing and reports heap
-// allocations per iteration.
+// (cvtColor -> bench::StockChain: threshold OTSU -> connectedComponentsWithStats
+// -> per-region countNonZero, the same chain `tgboa bench` runs), on the same
+// seeded frames in the same binary. Each benchmark checks its result against
+// OpenCV before timing and reports heap allocations per iteration.
 
 #include <benchmark/benchmark.h>
 
@@ -11,8 +11,9 @@
 #include <map>
 #include <vector>
 
-#include "tgboa/bench/alloc_counter.hpp"
 #include "support/synthetic_frames.hpp"
+#include "tgboa/bench/alloc_counter.hpp"
+#include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 
@@ -51,23 +52,14 @@ void report(benchmark::State& state, const bench::AllocCounter& allocs) {
   state.SetItemsProcessed(state.iterations());
 }
 
-// The stock chain's per-region counting: countNonZero over each region rect.
-void stock_region_counts(const cv::Mat& mask, const vision::RegionGrid& grid, std::vector<int>& counts) {
-  for (int i = 0; i < grid.region_count(); ++i) {
-    const auto& r = grid.region(i).rect;
-    counts[static_cast<std::size_t>(i)] = cv::countNonZero(mask(cv::Rect(r.x_px, r.y_px, r.width_px, r.height_px)));
-  }
-}
-
 // Verifies our chain against the stock chain on every frame of the set.
 bool chain_matches_opencv(const FrameSet& set, plan::FrameAnalyzer& analyzer, std::string& why) {
   for (const cv::Mat& g : set.gray) {
     const auto& a = analyzer.analyze(vision::gray_view_of(g));
-    cv::Mat mask, labels, stats, centroids;
-    const int t = static_cast<int>(cv::threshold(g, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
-    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S) - 1;
-    std::vector<int> counts(static_cast<std::size_t>(analyzer.grid().region_count()));
-    stock_region_counts(mask, analyzer.grid(), counts);
+    bench::StockChain chain;
+    const int t = chain.run(g, analyzer.grid());
+    const int n = chain.objects();
+    const std::vector<int>& counts = chain.counts();
     if (t != a.threshold) {
       why = "Otsu threshold differs from OpenCV";
       return false;
@@ -86,13 +78,24 @@ bool chain_matches_opencv(const FrameSet& set, plan::FrameAnalyzer& analyzer, st
   return true;
 }
 
+// The stock chain's Otsu masks of the set.
+std::vector<cv::Mat> otsu_masks(const FrameSet& set) {
+  bench::StockChain chain;
+  std::vector<cv::Mat> masks;
+  for (const auto& g : set.gray) {
+    chain.threshold(g);
+    masks.push_back(chain.mask().clone());
+  }
+  return masks;
+}
+
 void BM_Otsu(benchmark::State& state) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   vision::Binarizer binarizer;
   core::ImageBuffer mask(set.gray[0].cols, set.gray[0].rows);
+  bench::StockChain chain;
   for (const auto& g : set.gray) {
-    cv::Mat ref;
-    if (binarizer.process(vision::gray_view_of(g), mask) != static_cast<int>(cv::threshold(g, ref, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU))) {
+    if (binarizer.process(vision::gray_view_of(g), mask) != chain.threshold(g)) {
       state.SkipWithError("Otsu threshold differs from OpenCV");
       return;
     }
@@ -109,16 +112,11 @@ BENCHMARK(BM_Otsu)->Apply(set_size_args);
 
 void BM_Label(benchmark::State& state) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  std::vector<cv::Mat> masks;
-  for (const auto& g : set.gray) {
-    cv::Mat m;
-    cv::threshold(g, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-    masks.push_back(m);
-  }
+  const std::vector<cv::Mat> masks = otsu_masks(set);
   vision::ComponentLabeller labeller(masks[0].cols, masks[0].rows);
+  bench::StockChain chain;
   for (const auto& m : masks) {
-    cv::Mat l, s, c;
-    if (static_cast<int>(labeller.process(vision::gray_view_of(m)).objects.size()) != cv::connectedComponentsWithStats(m, l, s, c, 8, CV_32S) - 1) {
+    if (static_cast<int>(labeller.process(vision::gray_view_of(m)).objects.size()) != chain.label(m)) {
       state.SkipWithError("component count differs from OpenCV");
       return;
     }
@@ -177,12 +175,7 @@ std::vector<cv::Mat> margin_masks(int width, int height, bool stripes) {
     masks.push_back(m);
     return masks;
   }
-  for (const auto& g : frames(width, height).gray) {
-    cv::Mat m;
-    cv::threshold(g, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-    masks.push_back(m);
-  }
-  return masks;
+  return otsu_masks(frames(width, height));
 }
 
 // Per-region pixel counts of the mask dilated by a (2m+1)^2 square (OpenCV).
@@ -191,12 +184,9 @@ std::vector<std::int64_t> dilated_region_counts(const cv::Mat& mask, int margin_
   const int k = 2 * margin_px + 1;
   cv::dilate(mask, dilated, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(k, k)), cv::Point(-1, -1), 1,
              cv::BORDER_CONSTANT, cv::Scalar(0));
-  std::vector<std::int64_t> counts(static_cast<std::size_t>(grid.region_count()));
-  for (int i = 0; i < grid.region_count(); ++i) {
-    const auto& r = grid.region(i).rect;
-    counts[static_cast<std::size_t>(i)] = cv::countNonZero(dilated(cv::Rect(r.x_px, r.y_px, r.width_px, r.height_px)));
-  }
-  return counts;
+  bench::StockChain chain;
+  chain.count(dilated, grid);
+  return {chain.counts().begin(), chain.counts().end()};
 }
 
 // The correlator with a safety margin: args width, height, margin_px,
@@ -291,23 +281,21 @@ BENCHMARK(BM_Chain)->Apply(set_size_args);
 
 // The stock chain as a user would write it from a decoded BGR frame.
 void stock_chain(const cv::Mat* bgr, const cv::Mat& gray_in, const vision::RegionGrid& grid, cv::Mat& gray,
-                 cv::Mat& mask, cv::Mat& labels, cv::Mat& stats, cv::Mat& centroids, std::vector<int>& counts) {
+                 bench::StockChain& chain) {
   if (bgr != nullptr) {
     cv::cvtColor(*bgr, gray, cv::COLOR_BGR2GRAY);
   } else {
     gray = gray_in;
   }
-  cv::threshold(gray, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  stock_region_counts(mask, grid, counts);
+  chain.run(gray, grid);
 }
 
 void run_stock(benchmark::State& state, bool from_bgr) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const vision::RegionGrid grid(set.gray[0].cols, set.gray[0].rows, 4, 4);
-  cv::Mat gray, mask, labels, stats, centroids;
-  std::vector<int> counts(static_cast<std::size_t>(grid.region_count()));
-  stock_chain(&set.bgr[0], set.gray[0], grid, gray, mask, labels, stats, centroids, counts);
+  cv::Mat gray;
+  bench::StockChain chain;
+  stock_chain(&set.bgr[0], set.gray[0], grid, gray, chain);
   if (cv::countNonZero(gray != set.gray[0]) != 0) {
     state.SkipWithError("cvtColor did not reproduce the gray frame");
     return;
@@ -316,8 +304,8 @@ void run_stock(benchmark::State& state, bool from_bgr) {
   const bench::AllocCounter allocs;
   for (auto _ : state) {
     const std::size_t k = i++ % kFrames;
-    stock_chain(from_bgr ? &set.bgr[k] : nullptr, set.gray[k], grid, gray, mask, labels, stats, centroids, counts);
-    benchmark::DoNotOptimize(counts.data());
+    stock_chain(from_bgr ? &set.bgr[k] : nullptr, set.gray[k], grid, gray, chain);
+    benchmark::DoNotOptimize(chain.counts().data());
   }
   report(state, allocs);
 }
@@ -329,17 +317,12 @@ BENCHMARK(BM_StockChainFromGray)->Apply(set_size_args);
 // OpenCV's kernels alone, for the stage-by-stage comparison.
 void BM_OpenCvConnectedComponentsWithStats(benchmark::State& state) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  std::vector<cv::Mat> masks;
-  for (const auto& g : set.gray) {
-    cv::Mat m;
-    cv::threshold(g, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-    masks.push_back(m);
-  }
-  cv::Mat labels, stats, centroids;
+  const std::vector<cv::Mat> masks = otsu_masks(set);
+  bench::StockChain chain;
   std::size_t i = 0;
   const bench::AllocCounter allocs;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(cv::connectedComponentsWithStats(masks[i++ % kFrames], labels, stats, centroids, 8, CV_32S));
+    benchmark::DoNotOptimize(chain.label(masks[i++ % kFrames]));
   }
   report(state, allocs);
 }
@@ -347,11 +330,11 @@ BENCHMARK(BM_OpenCvConnectedComponentsWithStats)->Apply(set_size_args);
 
 void BM_OpenCvThresholdOtsu(benchmark::State& state) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  cv::Mat mask;
+  bench::StockChain chain;
   std::size_t i = 0;
   const bench::AllocCounter allocs;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(cv::threshold(set.gray[i++ % kFrames], mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU));
+    benchmark::DoNotOptimize(chain.threshold(set.gray[i++ % kFrames]));
   }
   report(state, allocs);
 }

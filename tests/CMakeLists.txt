@@ -28,7 +28,7 @@ tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_tes
                core/pacer_test.cpp core/printable_test.cpp LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
                vision/correlator_test.cpp vision/gray_view_of_test.cpp LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS}
-               LABELS unit)
+               tgboa_bench LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
                LIBS tgboa_plan LABELS unit)
 tgboa_add_test(app_test SOURCES app/analyze_cli_test.cpp app/profile_test.cpp LIBS tgboa_app_lib LABELS cli)

@@ -4,6 +4,7 @@
 #include <random>
 
 #include "support/synthetic_frames.hpp"
+#include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/core/image_buffer.hpp"
 #include "tgboa/vision/components.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
@@ -12,11 +13,15 @@
 namespace tgboa::vision {
 namespace {
 
-// Compares our components with OpenCV's: same count, the same pixels under
-// a one-to-one label map, and identical statistics and centroids.
+// Compares our components with OpenCV's (the stock chain's label step,
+// connectedComponentsWithStats): same count, the same pixels under a
+// one-to-one label map, and identical statistics and centroids.
 void expect_same_as_opencv(const cv::Mat& mask, const std::string& what) {
-  cv::Mat cv_labels, cv_stats, cv_centroids;
-  const int cv_n = cv::connectedComponentsWithStats(mask, cv_labels, cv_stats, cv_centroids, 8, CV_32S) - 1;
+  bench::StockChain chain;
+  const int cv_n = chain.label(mask);
+  const cv::Mat& cv_labels = chain.labels();
+  const cv::Mat& cv_stats = chain.stats();
+  const cv::Mat& cv_centroids = chain.centroids();
   ComponentLabeller labeller(mask.cols, mask.rows);
   const ComponentSet set = labeller.process(gray_view_of(mask));
   ASSERT_EQ(static_cast<int>(set.objects.size()), cv_n) << what;
@@ -54,9 +59,9 @@ void expect_same_as_opencv(const cv::Mat& mask, const std::string& what) {
 }
 
 cv::Mat otsu_mask(const cv::Mat& gray) {
-  cv::Mat m;
-  cv::threshold(gray, m, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  return m;
+  bench::StockChain chain;
+  chain.threshold(gray);
+  return chain.mask().clone();
 }
 
 TEST(ComponentLabeller, MatchesOpenCvOnSeededObjectFrames) {
@@ -124,8 +129,7 @@ TEST(ComponentLabeller, GrowsPastASmallRunCapacityAndStaysCorrect) {
   for (int y = 0; y < noise.rows; ++y) {
     for (int x = 0; x < noise.cols; ++x) noise.at<std::uint8_t>(y, x) = (rng() % 2) ? 255 : 0;
   }
-  cv::Mat l, s, c;
-  const int expected = cv::connectedComponentsWithStats(noise, l, s, c, 8, CV_32S) - 1;
+  const int expected = bench::StockChain().label(noise);
   EXPECT_EQ(static_cast<int>(labeller.process(gray_view_of(noise)).objects.size()), expected);
   EXPECT_GT(labeller.growths(), 0u);
   const auto grown = labeller.growths();

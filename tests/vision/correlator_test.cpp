@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "support/synthetic_frames.hpp"
+#include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/vision/components.hpp"
 #include "tgboa/vision/correlator.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
@@ -24,10 +25,13 @@ Occupancy correlate(const cv::Mat& mask, const VisionParams& p, const RegionGrid
   return occ;
 }
 
-// Reference: per-pixel count of the (filtered, dilated) mask in each region.
+// Reference: per-pixel count of the (filtered, dilated) mask in each region;
+// the objects are the stock chain's (connectedComponentsWithStats).
 std::vector<long long> reference_overlap(const cv::Mat& mask, const VisionParams& p, const RegionGrid& g) {
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  bench::StockChain chain;
+  const int n = chain.label(mask) + 1;
+  const cv::Mat& labels = chain.labels();
+  const cv::Mat& stats = chain.stats();
   cv::Mat kept = cv::Mat::zeros(mask.size(), CV_8UC1);
   for (int y = 0; y < mask.rows; ++y) {
     for (int x = 0; x < mask.cols; ++x) {
@@ -53,8 +57,9 @@ TEST(RegionCorrelator, EqualsPixelCountsWithAreaFilterAndMargin) {
   const RegionGrid g(640, 480, 4, 4);
   for (std::uint32_t seed = 1; seed <= 12; ++seed) {
     cv::Mat f = testing::random_object_frame(640, 480, 3 + static_cast<int>(seed % 6), seed);
-    cv::Mat mask;
-    cv::threshold(f, mask, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+    bench::StockChain chain;
+    chain.threshold(f);
+    const cv::Mat mask = chain.mask().clone();
     VisionParams p;
     p.min_object_area_px = static_cast<int>(seed % 3) * 900;
     p.safety_margin_px = static_cast<int>(seed % 4) * 5;
@@ -129,8 +134,10 @@ struct BruteForce {
 };
 
 BruteForce brute_force(const cv::Mat& mask, const VisionParams& p, const RegionGrid& g) {
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  bench::StockChain chain;
+  const int n = chain.label(mask) + 1;
+  const cv::Mat& labels = chain.labels();
+  const cv::Mat& stats = chain.stats();
   BruteForce out;
   std::vector<bool> keep(static_cast<std::size_t>(n), false);
   for (int l = 1; l < n; ++l) {

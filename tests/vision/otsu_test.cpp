@@ -4,6 +4,7 @@
 #include <random>
 
 #include "support/synthetic_frames.hpp"
+#include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/core/image_buffer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/otsu.hpp"
@@ -12,15 +13,17 @@
 namespace tgboa::vision {
 namespace {
 
+// The reference is the stock chain's threshold step (cv::threshold with THRESH_OTSU).
 void expect_same_as_opencv(const cv::Mat& gray, Polarity polarity, const std::string& what) {
-  cv::Mat expected;
-  const double t_cv = cv::threshold(gray, expected, 0, 255,
-                                    (polarity == Polarity::kBright ? cv::THRESH_BINARY : cv::THRESH_BINARY_INV) |
-                                        cv::THRESH_OTSU);
+  VisionParams p;
+  p.polarity = polarity;
+  bench::StockChain chain(p);
+  const int t_cv = chain.threshold(gray);
+  const cv::Mat& expected = chain.mask();
   core::ImageBuffer mask(gray.cols, gray.rows);
   Binarizer b(polarity);
   const int t = b.process(gray_view_of(gray), mask);
-  ASSERT_EQ(t, static_cast<int>(t_cv)) << what;
+  ASSERT_EQ(t, t_cv) << what;
   const cv::Mat ours(gray.rows, gray.cols, CV_8UC1, mask.data());
   ASSERT_EQ(cv::countNonZero(ours != expected), 0) << what;
 }
