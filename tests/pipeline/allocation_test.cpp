@@ -89,5 +89,32 @@ void expect_no_allocations(bool live) {
 TEST(PipelineAllocations, NoneInSteadyStateLive) { expect_no_allocations(true); }
 TEST(PipelineAllocations, NoneInSteadyStateLockStep) { expect_no_allocations(false); }
 
+// Positive control: the same counting window sees an allocation made on a
+// pipeline thread. Buffers are reserved for 320x240 and a 640x480 frame
+// comes every 251 frames (first inside the window at frame 250): the ingest
+// thread grows the slot it lands in (FrameSlot::reserve), so the window must
+// count at least one allocation, or the zero above would prove nothing.
+std::vector<cv::Mat> frames_outgrowing_the_reserve() {
+  const cv::Mat small = testing::random_object_frame(320, 240, 4, 7);
+  std::vector<cv::Mat> out(250, small);  // headers sharing one image
+  out.push_back(testing::random_object_frame(640, 480, 4, 8));
+  return out;
+}
+
+TEST(PipelineAllocations, CountsAFrameThatOutgrowsTheReservedBuffers) {
+  PipelineConfig c;
+  c.pipeline.realtime_priority = 0;
+  c.pipeline.lock_memory = false;
+  c.pipeline.max_width_px = 320;
+  c.pipeline.max_height_px = 240;
+  c.telemetry.progress = false;
+  c.lock_step = true;
+  CountingSource source(frames_outgrowing_the_reserve(), 200, 600, /*live=*/false);
+  const RunResult r = run_pipeline(c, source);
+  ASSERT_FALSE(r.error) << r.error->stage << ": " << r.error->what;
+  ASSERT_GE(r.resized_buffers, 1u);
+  EXPECT_GT(source.allocations(), 0u) << "a slot grew inside the window but the counter saw no allocation";
+}
+
 }  // namespace
 }  // namespace tgboa::pipeline
