@@ -42,6 +42,20 @@ TEST(FlyFor, CallsOnStepOncePerStepWithConsecutiveTimes) {
   EXPECT_DOUBLE_EQ(loop.time_s(), 50 * loop.step_s());
 }
 
+// Nothing but loop.step() in between: replacing a hand-written loop by
+// fly_for changes no result, bit for bit.
+TEST(FlyFor, IsTheSameAsSteppingByHand) {
+  ClosedLoop by_hand = make_loop();
+  ClosedLoop flown = make_loop();
+  const plan::ReferencePlan p = plan::ReferencePlan::from_vector({3.0, 1.0, -0.5}, 2, 1.0);
+  by_hand.start_plan(p);
+  flown.start_plan(p);
+  for (int i = 0; i < 1500; ++i) (void)by_hand.step();
+  (void)fly_for(flown, 1500, [](const Step&) {});
+  EXPECT_EQ(by_hand.time_s(), flown.time_s());
+  for (int i = 0; i < by_hand.state().vec.size(); ++i) EXPECT_EQ(by_hand.state().vec[i], flown.state().vec[i]) << i;
+}
+
 TEST(FlyFor, StopsAfterTheStepOnStepRefuses) {
   ClosedLoop loop = make_loop();
   int calls = 0;
