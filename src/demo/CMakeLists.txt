@@ -1,4 +1,4 @@
-# Closed-loop flight through a simulated world (tgboa demo, issue 5): the
+# Closed-loop flight through a simulated world (tgboa demo): the
 # world camera as a pipeline source (lock-step) or an RTP stream, the flight
 # referee, the annotated camera video and the no-avoidance baseline.
 add_library(tgboa_demo STATIC flight_judge.cpp camera_video.cpp world_frame_source.cpp demo_runner.cpp)

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -25,7 +26,15 @@
 namespace tgboa::pipeline {
 namespace {
 
+// The run returns within 1 s of the throw. Under ThreadSanitizer every
+// unwind step and every thread switch of the stop is instrumented, and on two
+// shared cores the stop alone can take most of a second (docs/testing.md):
+// there the bound is 3 s.
+#if defined(__SANITIZE_THREAD__)
+constexpr std::int64_t kReturnBoundNs = 3'000'000'000;
+#else
 constexpr std::int64_t kReturnBoundNs = 1'000'000'000;
+#endif
 
 std::vector<cv::Mat> frames() {
   const vision::RegionGrid grid(640, 480, 4, 4);
@@ -67,17 +76,17 @@ struct ThrowClock {
   }
 };
 
+// Throws on the `at`-th frame it sees (live runs may drop frames, so not by seq).
 class ThrowingObserver final : public FrameObserver {
  public:
-  ThrowingObserver(std::uint64_t at_seq, ThrowClock& clock) : at_seq_(at_seq), clock_(clock) {}
+  ThrowingObserver(std::uint64_t at, ThrowClock& clock) : at_(at), clock_(clock) {}
   void on_frame(const FrameRecord& r) override {
-    ++seen_;
-    if (r.seq == at_seq_) clock_.raise("observer refused frame " + std::to_string(r.seq));
+    if (++seen_ == at_) clock_.raise("observer refused frame " + std::to_string(r.seq));
   }
   std::uint64_t seen_ = 0;
 
  private:
-  std::uint64_t at_seq_;
+  std::uint64_t at_;
   ThrowClock& clock_;
 };
 
@@ -125,16 +134,32 @@ class ThrowingVehicle final : public Vehicle {
   ThrowClock& clock_;
 };
 
+// The first exception of a process makes the C++ runtime load its unwind
+// tables; under ThreadSanitizer that alone takes a few hundred ms. It is a
+// one-time cost of the runtime, not of the pipeline's stop, so it is paid
+// before the clock starts.
+void warm_up_exceptions() {
+  try {
+    throw std::runtime_error("warm-up");
+  } catch (const std::runtime_error&) {
+  }
+}
+
 class FailureTest : public ::testing::TestWithParam<bool> {
  protected:
-  void SetUp() override { dir_ = testing::make_temp_dir("failure"); }
+  void SetUp() override {
+    dir_ = testing::make_temp_dir("failure");
+    warm_up_exceptions();
+  }
   void TearDown() override { std::filesystem::remove_all(dir_); }
 
   // The checks every failure shares.
   void expect_failed(const RunResult& r, const ThrowClock& clock, const std::string& stage, const std::string& what) {
     const std::int64_t returned_ns = core::monotonic_ns();
     ASSERT_NE(clock.at_ns.load(), 0) << "nothing threw";
-    EXPECT_LT(returned_ns - clock.at_ns.load(), kReturnBoundNs) << "the run must stop within 1 s of the throw";
+    std::printf("[%s] returned %.1f ms after the throw\n", stage.c_str(),
+                static_cast<double>(returned_ns - clock.at_ns.load()) / 1e6);
+    EXPECT_LT(returned_ns - clock.at_ns.load(), kReturnBoundNs) << "the run must stop soon after the throw";
     ASSERT_TRUE(r.error.has_value());
     EXPECT_EQ(r.error->stage, stage);
     EXPECT_NE(r.error->what.find(what), std::string::npos) << r.error->what;
@@ -161,15 +186,16 @@ class FailureTest : public ::testing::TestWithParam<bool> {
 TEST_P(FailureTest, AThrowingStageComponentFailsTheRunNamingThePlanStage) {
   const bool lock_step = GetParam();
   ThrowClock clock;
-  ThrowingObserver observer(30, clock);
+  ThrowingObserver observer(31, clock);
   MemoryFrameSource source(frames(), 1'000'000, 90.0, /*live=*/!lock_step);
   const RunResult r = run_pipeline(config_in(dir_, lock_step), PipelineParts{source, nullptr, {&observer}});
-  expect_failed(r, clock, "plan", "observer refused frame 30");
-  EXPECT_EQ(observer.seen_, 31u);
+  expect_failed(r, clock, "plan", "observer refused frame ");
+  EXPECT_EQ(observer.seen_, 31u) << "the plan stage stopped at the throw";
   const auto seqs = jsonl_seqs(dir_ + "/frames.jsonl");
   ASSERT_GE(seqs.size(), 31u);  // the failing frame's record was queued before the observer saw it
   if (lock_step) {
     for (std::uint64_t i = 0; i < 31; ++i) EXPECT_EQ(seqs[i], i);
+    EXPECT_EQ(r.error->what, "observer refused frame 30");
   }
   EXPECT_LT(r.frames_in, 1'000'000u) << "the source was stopped";
 }
@@ -265,6 +291,7 @@ TEST(FeedbackEdge, FramesIngestRejectsNeverHangALockStepClosedLoop) {
 }
 
 TEST(FeedbackEdge, AThrowingVehicleWakesAClosedLoopSourceWaitingOnIt) {
+  warm_up_exceptions();
   const std::string dir = testing::make_temp_dir("feedback");
   const PipelineConfig c = config_in(dir, /*lock_step=*/true);
   ThrowClock clock;

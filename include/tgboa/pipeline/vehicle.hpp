@@ -79,10 +79,11 @@ class PlanInbox {
   }
 
   // Lock-step: the next plan in frame order, waiting up to timeout. False on
-  // timeout, at the end of the stream (ended()) or when the run stops.
+  // timeout, at the end of the stream (ended()) or once the run stops
+  // (aborted(): a backlog of plans is not flown then).
   template <class Rep, class Period>
   bool next(PlanMessage& out, std::chrono::duration<Rep, Period> timeout) noexcept {
-    if (ended_ || !mailbox_.pop(out, timeout)) return false;
+    if (ended_ || aborted() || !mailbox_.pop(out, timeout)) return false;
     if (out.end_of_stream) {
       ended_ = true;
       return false;
