@@ -63,7 +63,7 @@ tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_sour
                LIBS tgboa_ingest
                LABELS integration)
 tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS tgboa_app_lib LABELS integration)
-# Issue 7: loss, jitter, garbage, resolution changes, unwritable telemetry (fault relay on loopback).
+# Faults on loopback (a seeded relay): loss, jitter, garbage, resolution changes, unwritable telemetry.
 tgboa_add_test(fault_test SOURCES integration/fault_test.cpp LIBS tgboa_app_lib nlohmann_json::nlohmann_json
                LABELS integration)
 add_dependencies(fault_test tgboa)

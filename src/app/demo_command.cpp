@@ -1,5 +1,5 @@
 // tgboa demo [--world FILE | --seed N] [--worlds K] [--transport direct|rtp] [--out DIR] [--json]
-// The closed loop of issue 5: a world the camera sees, flown through the
+// The closed loop: a world the camera sees, flown through the
 // real pipeline. Wiring only: profile, world, outputs; the flight is
 // demo::fly_world, the statistics and their JSON/text demo::WorldStats.
 

@@ -1,4 +1,4 @@
-// Issue 7's fault tests, on loopback: the real RtpSender streams known
+// Fault tests on loopback: the real RtpSender streams known
 // obstacle layouts (each frame stamped with its index in the RFC 6051 capture
 // time) through a seeded fault relay (loss, jitter, duplication, corruption;
 // these kernels have no netem) or beside a flood of bad datagrams, into the
@@ -45,10 +45,9 @@ using testing::kLayouts;
 constexpr int kFrames = 270;  // 3 s at 90 fps
 
 // Under ASan the decoder and the relay run several times slower: on the two
-// shared cores the live path then drops frames at the appsink (measured: 90%
-// of the garbage-flood frames, 51% through 20 ms jitter), so the rate
-// expectations are relaxed there as they are under TSan; every frame that
-// arrives is still checked.
+// shared cores the live path then drops many frames at the appsink
+// (docs/testing.md), so the rate expectations are halved there, as they are
+// relaxed under TSan; every frame that arrives is still checked.
 using ingest::testing::kUnderAsan;
 std::size_t rate_required(int sent, double fraction) {
   return required_frames(sent, kUnderAsan ? fraction / 2 : fraction);
@@ -205,9 +204,9 @@ LinkRun run_link(const std::string& dir, const char* what, const testing::FaultP
 }
 
 // (a) 5% loss, 20 ms uniform jitter (reordering), 2% duplication, seeded.
-// Key frames every 10 frames: after a loss the depayloader waits for the
-// next one (wait_for_keyframe), and at 5% loss hardly a 30-frame GOP starts
-// intact (measured with key-int 30: 3-7 of 270 frames decided).
+// Key frames every 10 frames: after a loss nothing is decoded until the
+// next intact key frame, and at 5% loss hardly a 30-frame GOP starts
+// intact (docs/testing.md).
 TEST_F(Faults, LossJitterAndDuplicationKeepThePipelineRunningAndAreReported) {
   HardDeadline deadline(std::chrono::seconds(60), "loss/jitter test");
   testing::FaultProfile faults;
@@ -217,7 +216,7 @@ TEST_F(Faults, LossJitterAndDuplicationKeepThePipelineRunningAndAreReported) {
   faults.seed = 42;
   // A jitter buffer longer than the jitter (as a user on such a link sets
   // it): with the default 5 ms, the reordering alone makes nearly every
-  // frame late, and 0 of 270 decoded in one CI run.
+  // frame late (docs/testing.md).
   ingest::IngestParams in = loopback_params();
   in.jitter_latency_ms = 40;
   const LinkRun l = run_link(dir_, "loss 5% jitter 20 ms dup 2%, jitter buffer 40 ms", faults, in, 10);
@@ -234,18 +233,15 @@ TEST_F(Faults, LossJitterAndDuplicationKeepThePipelineRunningAndAreReported) {
   }
   EXPECT_EQ(l.check.records, r.frames_planned) << "every decided frame carries its stamp";
   // x264 zerolatency cuts frames into slices and avdec_h264 conceals a
-  // missing one without flagging the frame: before drop_damaged_frames, 11-18
-  // of 30-42 decided frames had wrong free sets. Now what a loss may have damaged
-  // never reaches the detector.
+  // missing one without flagging the frame, so a concealed frame can show
+  // a wrong free set (docs/ingest.md); with drop_damaged_frames what a loss
+  // may have damaged never reaches the detector.
   EXPECT_GT(r.source_stats.frames_discarded_damaged, 0u);
   EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
 }
 
 // 20 ms jitter alone with a jitter buffer that waits 40 ms: the reordering is
 // repaired, most frames decided, every one with the right free set.
-// (Measured before drop_damaged_frames, key frames every 30 frames: with a
-// 25 ms buffer 15 packets still came too late and 19% of the frames were lost
-// waiting for key frames; with the default 5 ms, 90%.)
 TEST_F(Faults, JitterIsRepairedByAJitterBufferLongerThanTheJitter) {
   HardDeadline deadline(std::chrono::seconds(60), "jitter test, 40 ms jitter buffer");
   testing::FaultProfile faults;
@@ -259,11 +255,11 @@ TEST_F(Faults, JitterIsRepairedByAJitterBufferLongerThanTheJitter) {
   ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
   EXPECT_GT(l.relay.reordered, 0u);
   expect_every_frame_accounted(r, l.live);
-  // Measured 238-260 of 270 on a quiet machine (key frames every 10 frames):
-  // the first GOP can be lost when the stream's first packets arrive out of
-  // order, and a packet the loaded relay delays past the 40 ms costs the rest
-  // of its GOP (drop_damaged_frames). On a busy machine such late packets
-  // multiply (one run: 261 late, 189 decided), hence only 60% asserted.
+  // Not every frame: the first GOP can be lost when the stream's first
+  // packets arrive out of order, and a packet the loaded relay delays past
+  // the 40 ms costs the rest of its GOP (drop_damaged_frames). On a busy
+  // machine such late packets multiply, hence only 60% asserted (the runs
+  // behind it: docs/testing.md).
   EXPECT_GE(l.check.records, rate_required(kFrames, 0.6));
   EXPECT_EQ(l.check.right, l.check.records) << l.check.first_wrong;
 }
@@ -334,11 +330,9 @@ TEST_F(Faults, AGarbageFloodIsCountedAndAtLeast95PercentOfGoodFramesAreDecided) 
 // A second sender (another SSRC, the same payload type) on the port while
 // the drone's camera streams. The RTP gate (src/ingest/video_source.cpp,
 // gate_rtp) follows a new SSRC only once the locked one has been silent for
-// 200 ms or is outnumbered four to one (before that: 0 of 270 frames decided
-// at 100 foreign packets/s), and for H.264 locks only on a packet that opens
-// a key frame (before that: the stray sender, starting first, held the lock
-// until the camera outnumbered it and the switch waited for the next key
-// frame, 240 of 270 decided).
+// 200 ms or is outnumbered four to one, and for H.264 locks only on a
+// packet that opens a key frame, so a stray sender that starts first never
+// holds the stream (docs/testing.md has the runs before each rule).
 TEST_F(Faults, ASecondSenderOnThePortDoesNotTakeOverTheStream) {
   HardDeadline deadline(std::chrono::seconds(60), "second sender test");
   testing::GarbageMix mix;
@@ -357,8 +351,8 @@ TEST_F(Faults, ASecondSenderOnThePortDoesNotTakeOverTheStream) {
 // Corrupted H.264 NAL units reach the decoder (the relay damages 2% of the
 // packets' payloads past the NAL/FU headers): nothing crashes or hangs, the
 // pipeline keeps deciding and the controller keeps flying. Not asserted: the
-// content (libav conceals damaged slices without reporting an error: measured
-// 0 decoder errors and about half the frames with wrong free sets).
+// content (libav conceals damaged slices without reporting an error, so
+// many frames show wrong free sets; docs/testing.md).
 TEST_F(Faults, CorruptedNalUnitsNeitherCrashNorStopThePipeline) {
   HardDeadline deadline(std::chrono::seconds(60), "corrupted NAL test");
   testing::FaultProfile faults;
@@ -380,9 +374,9 @@ TEST_F(Faults, CorruptedNalUnitsNeitherCrashNorStopThePipeline) {
 TEST_F(Faults, AResolutionChangeMidStreamIsFollowedByTheGridAndBuffers) {
   // Under TSan every stage, the renderer and each frame-sized memcpy inside
   // GStreamer run several times slower; at 90 fps the receiver then drops
-  // most frames for want of a free slot (CI once decided 3 of 540). There the
-  // point is the races of the caps-change path, so the sender runs at 30 fps
-  // and the decided fraction is not the claim.
+  // most frames for want of a free slot (docs/testing.md). There the point
+  // is the races of the caps-change path, so the sender runs at 30 fps and
+  // the decided fraction is not the claim.
   const std::int64_t period_ns = kUnderTsan ? 33'333'333 : 11'111'111;
   const int per_phase = kUnderTsan ? 120 : 180;
   const double decided_fraction = kUnderTsan ? 0.5 : 0.95;
@@ -481,8 +475,8 @@ TEST_F(Faults, AFullTelemetryDiskIsReportedAndTheFlightGoesOn) {
   const double steps_full = full["control"]["steps"].get<double>();
   std::printf("[/dev/full] control steps %.0f (files: %.0f), overruns %llu (files: %llu)\n", steps_full, steps_ok,
               full["control"]["overruns"].get<unsigned long long>(), ok["control"]["overruns"].get<unsigned long long>());
-  // Under TSan the two instrumented processes' step counts scatter by 20 %
-  // (measured 3613 vs 4468 with 0.35 s wake-up stalls): throughput only.
+  // Under TSan the two instrumented processes' step counts scatter by about
+  // 20% (wake-up stalls; docs/testing.md): throughput only.
   EXPECT_GT(steps_full, (kUnderTsan ? 0.6 : 0.9) * steps_ok);
   // And both fly at 1 kHz for the run's wall time (catch-up steps included).
   for (const auto* j : {&ok, &full}) {

@@ -78,9 +78,9 @@ TEST_P(LivePipeline, DecidesNearlyEveryFrameSentWithTheRightFreeSets) {
   // Under TSan the codecs manage a few frames a second: throughput is only
   // checked in other builds, correctness of every frame always. A frame that
   // finds no free slot is dropped by design (live) and must be counted: on
-  // the two shared cores a busy moment costs a few (CI under ASan: 5 of 270;
-  // a release run beside a parallel build: 2), so the rate asserted is 97%
-  // (90% under ASan), not every frame. Latency and drops at 90 fps are
+  // the two shared cores a busy moment costs a few (docs/testing.md), so
+  // the rate asserted is 97% (90% under ASan), not every frame. Latency
+  // and drops at 90 fps are
   // measured by `tgboa bench` and tools/soak, not here.
   EXPECT_GE(r.frames_planned, ingest::testing::required_frames(kFrames, ingest::testing::kUnderAsan ? 0.9 : 0.97))
       << "received " << r.frames_in << ", lost packets " << r.source_stats.packets_lost << ", no free slot "

@@ -78,9 +78,10 @@ void expect_no_allocations(bool live) {
   const RunResult r = run_pipeline(c, source);
   std::filesystem::remove_all(dir);
   // Live, a frame that finds no free slot is dropped by design; under TSan
-  // beside other tests the stages are slow enough that about half are (CI:
-  // 388 of 800). The allocation window counts what the source emitted, so
-  // it still covers 600 frames; enough of them must have gone through.
+  // beside other tests the stages are slow enough that about half can be
+  // (docs/testing.md). The allocation window counts what the source
+  // emitted, so it still covers 600 frames; enough of them must have gone
+  // through.
   ASSERT_GE(r.frames_planned, live && kUnderTsan ? 200u : 790u);
   EXPECT_EQ(source.allocations(), 0u) << "heap allocations while 600 frames went through the "
                                       << (live ? "live" : "lock-step") << " pipeline";

@@ -10,7 +10,7 @@ namespace {
 TEST(RegionGrid, NumbersThePaperRegionsAsDesignMdSays) {
   const RegionGrid g(640, 480, 4, 4);
   ASSERT_EQ(g.region_count(), 13);
-  // DESIGN.md: (row, col) of R2..R13.
+  // docs/design.md (Geometry): (row, col) of R2..R13.
   const int expected[13][2] = {{-1, -1}, {1, 3}, {0, 3}, {0, 2}, {0, 1}, {0, 0}, {1, 0},
                                {2, 0},   {3, 0}, {3, 1}, {3, 2}, {3, 3}, {2, 3}};
   for (int id = 2; id <= 13; ++id) {

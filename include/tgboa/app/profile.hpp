@@ -36,7 +36,7 @@ struct Profile {
 
   template <class V>
   void visit(V& v) {
-    v.section("camera", camera, "Pinhole camera model of DESIGN.md; the camera looks along body x (FLU).");
+    v.section("camera", camera, "Pinhole camera model of docs/design.md; the camera looks along body x (FLU).");
     v.section("vision", vision, "Binarisation, connected components and region correlation (paper section 2.2).");
     v.section("plan", plan, "Trajectory generation and region selection (paper section 2.3).");
     v.section("reference", reference, "How a plan becomes the controller's reference (paper section 3.1).");
