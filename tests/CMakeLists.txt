@@ -31,6 +31,9 @@ tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.c
                tgboa_bench LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
                LIBS tgboa_plan LABELS unit)
+# The report module (src/report): analyze's text, JSON and overlay, image loading, the plan-file reader.
+tgboa_add_test(report_test SOURCES report/analysis_report_test.cpp report/plan_file_test.cpp report/overlay_test.cpp
+               LIBS tgboa_report LABELS unit)
 tgboa_add_test(app_test SOURCES app/analyze_cli_test.cpp app/profile_test.cpp LIBS tgboa_app_lib LABELS cli)
 add_dependencies(app_test tgboa)
 

@@ -1,7 +1,8 @@
 # tgboa_app_lib: everything the CLI does, testable without a process;
 # tgboa: the executable (main.cpp only).
-add_library(tgboa_app_lib STATIC profile.cpp image_io.cpp overlay.cpp analyze_command.cpp params_command.cpp)
-target_link_libraries(tgboa_app_lib PUBLIC tgboa_plan tgboa_vision_cv CLI11::CLI11 ${OpenCV_LIBS})
+# `tgboa analyze`: flags -> report::analyze_images() (src/report).
+add_library(tgboa_app_lib STATIC profile.cpp analyze_command.cpp params_command.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_plan tgboa_report tgboa_vision_cv CLI11::CLI11 ${OpenCV_LIBS})
 target_include_directories(tgboa_app_lib PUBLIC ${OpenCV_INCLUDE_DIRS} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 # `tgboa simulate`: the controller on the quadrotor model (paper 2.4, 3); runs tools/plot_flight.py for --plot.
 target_sources(tgboa_app_lib PRIVATE simulate_command.cpp)

@@ -7,10 +7,10 @@
 
 #include "tgboa/plan/frame_analyzer.hpp"
 
-namespace tgboa::app {
+namespace tgboa::report {
 
 // Returns a BGR picture of gray annotated with analysis.
 [[nodiscard]] cv::Mat draw_overlay(const cv::Mat& gray, const plan::FrameAnalyzer& analyzer,
                                    const plan::FrameAnalysis& analysis);
 
-}  // namespace tgboa::app
+}  // namespace tgboa::report

@@ -1,9 +1,10 @@
-#include "overlay.hpp"
+#include "tgboa/report/overlay.hpp"
 
+#include <algorithm>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
-namespace tgboa::app {
+namespace tgboa::report {
 
 namespace {
 const cv::Scalar kFreeBgr(255, 90, 0);      // blue
@@ -63,4 +64,4 @@ cv::Mat draw_overlay(const cv::Mat& gray, const plan::FrameAnalyzer& analyzer, c
   return out;
 }
 
-}  // namespace tgboa::app
+}  // namespace tgboa::report
