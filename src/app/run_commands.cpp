@@ -21,6 +21,7 @@
 #include "tgboa/app/profile.hpp"
 #include "tgboa/core/clock.hpp"
 #include "tgboa/core/pacer.hpp"
+#include "tgboa/core/printable.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
@@ -103,6 +104,12 @@ int run_and_report(const pipeline::PipelineConfig& config, pipeline::FrameSource
     }
   }
   std::cout.flush();
+  if (result.error) {
+    // The run failed in a stage: the summary above is complete and names it.
+    std::fprintf(stderr, "tgboa: %s failed: %s\n", result.error->stage.c_str(),
+                 core::printable(result.error->what).c_str());
+    return kExitFailure;
+  }
   if (!result.source_end.ok) {
     std::fprintf(stderr, "tgboa: stream error: %s\n", result.source_end.message.c_str());
     return kExitFailure;

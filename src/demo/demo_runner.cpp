@@ -1,12 +1,14 @@
 #include "tgboa/demo/demo_runner.hpp"
 
 #include <cmath>
+#include <limits>
 #include <optional>
 #include <thread>
 
 #include "tgboa/demo/camera_video.hpp"
 #include "tgboa/demo/world_frame_source.hpp"
 #include "tgboa/flight/closed_loop.hpp"
+#include "tgboa/flight/fly.hpp"
 #include "tgboa/pipeline/simulated_vehicle.hpp"
 
 namespace tgboa::demo {
@@ -96,10 +98,14 @@ FlightOutcome fly_baseline(const world::World& world, const FlightSettings& sett
   const auto steps_per_sample =
       std::max(1L, std::lround(1.0 / (settings.demo.fps_hz * loop.step_s())));
   judge.update(loop.time_s(), loop.state().position_m());
-  while (!judge.over()) {
-    for (long i = 0; i < steps_per_sample; ++i) loop.step();
-    judge.update(loop.time_s(), loop.state().position_m());
-  }
+  if (judge.over()) return judge.outcome();
+  // The judge's time limit ends every flight; a non-finite state is refereed
+  // at once (the judge calls it diverged) since the flight ends there.
+  (void)flight::fly_for(loop, std::numeric_limits<long long>::max(), [&](const flight::Step& s) {
+    if (s.finite() && (s.index + 1) % steps_per_sample != 0) return true;
+    judge.update(s.loop->time_s(), s.loop->state().position_m());
+    return !judge.over();
+  });
   return judge.outcome();
 }
 

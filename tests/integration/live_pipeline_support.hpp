@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/pacer.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
@@ -72,7 +73,7 @@ inline std::int64_t stamped_index(const nlohmann::json& j, std::int64_t base_uni
 inline int stream_layouts(ingest::RtpSender& sender, scene::ObstacleScene& scene, int first, int count,
                           std::int64_t base_unix_ns, std::int64_t period_ns = 11'111'111) {
   cv::Mat f;
-  auto next = std::chrono::steady_clock::now();
+  core::Pacer pacer = core::Pacer::from_period_ns(period_ns);
   int pushed = 0;
   for (int i = first; i < first + count; ++i) {
     scene.render(static_cast<std::uint64_t>(i), f);
@@ -81,8 +82,7 @@ inline int stream_layouts(ingest::RtpSender& sender, scene::ObstacleScene& scene
       break;
     }
     ++pushed;
-    next += std::chrono::nanoseconds(period_ns);
-    std::this_thread::sleep_until(next);
+    (void)pacer.wait_next();
   }
   return pushed;
 }

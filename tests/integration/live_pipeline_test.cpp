@@ -59,14 +59,7 @@ TEST_P(LivePipeline, DecidesNearlyEveryFrameSentWithTheRightFreeSets) {
   const std::int64_t base_unix_ns = core::realtime_ns() / 1'000'000 * 1'000'000;
   std::thread send([&] {
     std::this_thread::sleep_for(std::chrono::milliseconds(300));  // receiver running
-    cv::Mat f;
-    auto next = std::chrono::steady_clock::now();
-    for (int i = 0; i < kFrames; ++i) {
-      scene.render(static_cast<std::uint64_t>(i), f);
-      sender.push(vision::gray_view_of(f), i * 11'111'111LL, ingest::unix_to_ntp_ns(base_unix_ns + i * 1'000'000LL));
-      next += std::chrono::nanoseconds(11'111'111);
-      std::this_thread::sleep_until(next);
-    }
+    (void)testing::stream_layouts(sender, scene, 0, kFrames, base_unix_ns);
     (void)sender.finish();
     std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the last frames arrive
     source.stop();
