@@ -7,6 +7,7 @@
 
 #include <filesystem>
 
+#include "support/pipeline_config.hpp"
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/bench/alloc_counter.hpp"
@@ -65,15 +66,7 @@ constexpr bool kUnderTsan = false;
 
 void expect_no_allocations(bool live) {
   const std::string dir = testing::make_temp_dir("alloc");
-  PipelineConfig c;
-  c.pipeline.realtime_priority = 0;
-  c.pipeline.lock_memory = false;
-  c.pipeline.max_width_px = 640;
-  c.pipeline.max_height_px = 480;
-  c.telemetry.jsonl_path = dir + "/frames.jsonl";
-  c.telemetry.control_csv_path = dir + "/control.csv";
-  c.telemetry.progress = false;
-  c.lock_step = !live;
+  const PipelineConfig c = testing::pipeline_test_config(dir, /*lock_step=*/!live);
   CountingSource source(frames(), 200, 600, live);
   const RunResult r = run_pipeline(c, source);
   std::filesystem::remove_all(dir);

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "support/pipeline_config.hpp"
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/core/clock.hpp"
@@ -42,18 +43,7 @@ std::vector<cv::Mat> frames() {
           testing::frame_with_objects_in(grid, {2, 9, 10, 11, 12, 13}, 2), testing::frame_with_objects_in(grid, {1, 8}, 3)};
 }
 
-PipelineConfig config_in(const std::string& dir, bool lock_step) {
-  PipelineConfig c;
-  c.pipeline.realtime_priority = 0;
-  c.pipeline.lock_memory = false;
-  c.pipeline.max_width_px = 640;
-  c.pipeline.max_height_px = 480;
-  c.telemetry.jsonl_path = dir + "/frames.jsonl";
-  c.telemetry.control_csv_path = dir + "/control.csv";
-  c.telemetry.progress = false;
-  c.lock_step = lock_step;
-  return c;
-}
+PipelineConfig config_in(const std::string& dir, bool lock_step) { return testing::pipeline_test_config(dir, lock_step); }
 
 // Every line parses, the file ends with a newline; returns the seqs.
 std::vector<std::uint64_t> jsonl_seqs(const std::string& path) {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "support/pipeline_config.hpp"
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
@@ -39,15 +40,7 @@ std::vector<int> expected_free(std::uint64_t seq) {
 }
 
 PipelineConfig test_config(const std::string& dir, bool lock_step) {
-  PipelineConfig c;
-  c.pipeline.realtime_priority = 0;  // tests share the machine
-  c.pipeline.lock_memory = false;
-  c.pipeline.max_width_px = 640;
-  c.pipeline.max_height_px = 480;
-  c.telemetry.jsonl_path = dir + "/frames.jsonl";
-  c.telemetry.control_csv_path = dir + "/control.csv";
-  c.telemetry.progress = false;
-  c.lock_step = lock_step;
+  PipelineConfig c = testing::pipeline_test_config(dir, lock_step);
   c.vision.min_contrast_levels = 40;  // the empty layout must come out all free
   return c;
 }
