@@ -95,7 +95,7 @@ void ControlLoop::step() noexcept {
   const Eigen::Vector4d& w = loop_.model().rotor_speeds_rad_s();
   c.w_rad_s = {w[0], w[1], w[2], w[3]};
   c.region = region_;
-  c.mode = mode_;
+  c.mode = to_string(mode_);
   telemetry_->emit(c);
 }
 

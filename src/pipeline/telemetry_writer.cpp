@@ -177,8 +177,7 @@ void TelemetryWriter::handle(const ControlRecord& r) {
   ++agg_.control_records;
   if (csv_ == nullptr) return;
   line_.clear();
-  flight::append_control_csv_row(line_, {r.t_s, r.p_m, r.euler_rad, r.p_ref_m, r.psi_ref_rad, r.u, r.w_rad_s, r.region,
-                                         to_string(r.mode)});
+  flight::append_control_csv_row(line_, r);
   write(csv_, line_.data(), line_.size());
 }
 

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <variant>
 
+#include "tgboa/flight/control_csv.hpp"
 #include "tgboa/pipeline/frame_slot.hpp"
 #include "tgboa/vision/vision_params.hpp"
 
@@ -38,18 +39,9 @@ enum class FlightMode : std::uint8_t { kWaiting, kFlying, kHolding, kStale, kEsc
 [[nodiscard]] const char* to_string(FlightMode mode) noexcept;
 
 // One every PipelineParams::control_record_every control steps; written by
-// the control thread only (the CSV).
-struct ControlRecord {
-  double t_s = 0.0;
-  std::array<double, 3> p_m{};
-  std::array<double, 3> euler_rad{};
-  std::array<double, 3> p_ref_m{};
-  double psi_ref_rad = 0.0;
-  std::array<double, 4> u{};
-  std::array<double, 4> w_rad_s{};
-  int region = 0;
-  FlightMode mode = FlightMode::kWaiting;
-};
+// the control thread only. It is the controller CSV's row itself (one schema,
+// flight/control_csv.hpp); its mode is to_string(FlightMode), a static string.
+using ControlRecord = flight::ControlCsvRow;
 
 // Discrete controller events (replans, stale, resumed), for the summary.
 struct EventRecord {
