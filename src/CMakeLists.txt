@@ -1,5 +1,6 @@
 # One static library per module; app/ holds the CLI and links them all.
 add_subdirectory(core)
+add_subdirectory(mavlink)
 add_subdirectory(vision)
 add_subdirectory(ingest)
 add_subdirectory(dynamics)

@@ -1,0 +1,168 @@
+#pragma once
+// MAVLink 2 framing: the encoder (one per sending system/component, which
+// owns the sequence number) and the stream parser (one per link). No
+// threads, no allocation after construction, no exceptions on input.
+//
+// Wire format (MAVLink 2, unsigned): 0xFD, len, incompat_flags,
+// compat_flags, seq, sysid, compid, msgid (24 bits, little endian), payload
+// (len bytes, trailing zeros truncated by the sender), CRC-16/MCRF4XX over
+// bytes 1.. of the header and the payload, then accumulated with the
+// message's CRC_EXTRA (low byte first on the wire). A signed frame
+// (incompat flag 0x01) carries 13 more bytes: link id, 48-bit timestamp,
+// 48-bit signature.
+//
+// Threading: an Encoder or a Parser is used by one thread at a time.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+#include "tgboa/mavlink/messages.hpp"
+
+namespace tgboa::mavlink {
+
+inline constexpr std::uint8_t kMagicV2 = 0xFD;
+inline constexpr std::uint8_t kMagicV1 = 0xFE;
+inline constexpr std::size_t kHeaderLength = 10;  // magic .. msgid
+inline constexpr std::size_t kChecksumLength = 2;
+inline constexpr std::size_t kSignatureLength = 13;
+inline constexpr std::size_t kMaxPayloadLength = 255;
+inline constexpr std::size_t kMaxFrameLength = kHeaderLength + kMaxPayloadLength + kChecksumLength + kSignatureLength;
+inline constexpr std::uint8_t kIncompatSigned = 0x01;
+
+// CRC-16/MCRF4XX (the X.25 polynomial 0x1021 reflected, init 0xFFFF, no
+// final xor), as MAVLink's crc_accumulate.
+[[nodiscard]] std::uint16_t crc_accumulate(std::uint8_t byte, std::uint16_t crc) noexcept;
+[[nodiscard]] std::uint16_t crc16_mcrf4xx(const std::uint8_t* data, std::size_t n,
+                                          std::uint16_t crc = 0xFFFF) noexcept;
+
+// One received frame, payload zero-filled up to the message's max_length
+// (or to kMaxPayloadLength for an id this codec does not know).
+struct Frame {
+  std::uint8_t incompat_flags = 0;
+  std::uint8_t compat_flags = 0;
+  std::uint8_t seq = 0;
+  std::uint8_t sysid = 0;
+  std::uint8_t compid = 0;
+  std::uint32_t msgid = 0;
+  std::uint8_t payload_length = 0;  // as received (after the sender's truncation)
+  std::array<std::uint8_t, kMaxPayloadLength> payload{};
+  bool is_signed = false;
+  std::array<std::uint8_t, kSignatureLength> signature{};  // when is_signed
+  // The frame's bytes as received (header to checksum or signature), for
+  // signature verification and relaying.
+  std::array<std::uint8_t, kMaxFrameLength> raw{};
+  std::size_t raw_length = 0;
+
+  template <class M>
+  [[nodiscard]] bool is() const noexcept { return msgid == M::kId; }
+  // Decodes the payload as M; call only when is<M>().
+  template <class M>
+  [[nodiscard]] M as() const noexcept { return M::decode(payload.data()); }
+};
+
+// Builds frames from one system/component; owns its sequence number.
+class Encoder {
+ public:
+  Encoder(std::uint8_t sysid, std::uint8_t compid) noexcept : sysid_(sysid), compid_(compid) {}
+
+  // Encodes m as an unsigned MAVLink 2 frame into out (trailing payload zeros
+  // truncated, at least one payload byte kept), returns the frame's length.
+  template <class M>
+  std::size_t encode(const M& m, std::array<std::uint8_t, kMaxFrameLength>& out) noexcept {
+    std::array<std::uint8_t, kMaxPayloadLength> payload{};
+    const std::size_t n = m.encode(payload.data());
+    return frame(M::kId, M::kCrcExtra, payload.data(), n, out);
+  }
+
+  // The framing itself, for any message id (tests encode unknown ids with it).
+  std::size_t frame(std::uint32_t msgid, std::uint8_t crc_extra, const std::uint8_t* payload,
+                    std::size_t payload_length, std::array<std::uint8_t, kMaxFrameLength>& out) noexcept;
+
+  [[nodiscard]] std::uint8_t sysid() const noexcept { return sysid_; }
+  [[nodiscard]] std::uint8_t compid() const noexcept { return compid_; }
+  [[nodiscard]] std::uint8_t next_seq() const noexcept { return seq_; }
+
+ private:
+  std::uint8_t sysid_;
+  std::uint8_t compid_;
+  std::uint8_t seq_ = 0;
+};
+
+// Per-link counters. Every byte that arrives ends in exactly one of: a
+// frame delivered, a frame dropped (counted by reason), or garbage.
+struct ParserStats {
+  std::uint64_t bytes = 0;
+  std::uint64_t frames = 0;           // delivered
+  std::uint64_t garbage_bytes = 0;    // skipped while looking for a start byte
+  std::uint64_t bad_crc = 0;
+  std::uint64_t unknown_id = 0;       // CRC cannot be checked without CRC_EXTRA: dropped
+  std::uint64_t truncated = 0;        // payload longer than the message allows
+  std::uint64_t v1_frames = 0;        // MAVLink 1 (0xFE) frames: skipped whole
+  std::uint64_t signed_dropped = 0;   // signed, and no verifier configured
+  std::uint64_t bad_signature = 0;    // signed, rejected by the verifier
+  std::uint64_t unknown_incompat = 0; // incompat flags other than signing
+  std::uint64_t sequence_gaps = 0;    // frames missing by sequence number, summed over peers
+  std::uint64_t peers_overflow = 0;   // frames from more peers than the table holds (gaps not tracked)
+};
+
+// Sequence tracking for one (sysid, compid).
+struct PeerStats {
+  std::uint8_t sysid = 0;
+  std::uint8_t compid = 0;
+  std::uint64_t frames = 0;
+  std::uint64_t sequence_gaps = 0;
+  std::uint8_t last_seq = 0;
+};
+
+// Verifies a signed frame (MAVLink 2 signing, configured later); the parser
+// drops signed frames when none is set.
+class SignatureVerifier {
+ public:
+  virtual ~SignatureVerifier() = default;
+  // frame.raw holds the whole frame including its signature.
+  [[nodiscard]] virtual bool verify(const Frame& frame) noexcept = 0;
+};
+
+class Parser {
+ public:
+  static constexpr std::size_t kMaxPeers = 16;
+
+  // Feeds bytes; calls on_frame(const Frame&) for every valid frame, in
+  // order. Partial frames are kept across calls.
+  template <class F>
+  void feed(const std::uint8_t* data, std::size_t n, F&& on_frame) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (push(data[i])) on_frame(frame_);
+    }
+  }
+
+  // One byte; true when it completed a valid frame (then frame() holds it
+  // until the next push).
+  bool push(std::uint8_t byte) noexcept;
+  [[nodiscard]] const Frame& frame() const noexcept { return frame_; }
+
+  void set_verifier(SignatureVerifier* verifier) noexcept { verifier_ = verifier; }
+
+  [[nodiscard]] const ParserStats& stats() const noexcept { return stats_; }
+  [[nodiscard]] const PeerStats* peers() const noexcept { return peers_.data(); }
+  [[nodiscard]] std::size_t peer_count() const noexcept { return peer_count_; }
+
+ private:
+  // Implementation state: the parser's state machine position, the bytes of
+  // the frame being assembled, the table of peers.
+  enum class State : std::uint8_t { kIdle, kHeader, kBody, kSkipV1 };
+  bool finish() noexcept;
+  void track_sequence() noexcept;
+
+  State state_ = State::kIdle;
+  std::size_t need_ = 0;  // bytes still expected in the current state
+  Frame frame_;
+  Frame work_;
+  std::size_t have_ = 0;  // bytes of work_.raw filled
+  SignatureVerifier* verifier_ = nullptr;
+  ParserStats stats_;
+  std::array<PeerStats, kMaxPeers> peers_{};
+  std::size_t peer_count_ = 0;
+};
+
+}  // namespace tgboa::mavlink

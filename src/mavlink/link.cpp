@@ -1,0 +1,1 @@
+#include "tgboa/mavlink/link.hpp"
