@@ -89,23 +89,46 @@ class Encoder {
 };
 
 // Per-link counters. Every byte that arrives ends in exactly one of: a
-// frame delivered, a frame dropped (counted by reason), or garbage.
+// frame delivered (frame_bytes), a frame dropped whole (dropped_bytes), or
+// garbage (garbage_bytes), or is still held for a frame not yet complete
+// (Parser::pending_bytes()): bytes == frame_bytes + dropped_bytes +
+// garbage_bytes + pending_bytes() at any time.
+//
+// A candidate frame is rejected (bad_crc, truncated, unknown_incompat) when
+// its own bytes prove it is not a frame; then only its start byte counts as
+// garbage and every byte after it is scanned again, because a real frame can
+// begin inside a corrupted one. A frame that is consumed whole (delivered, or
+// dropped as v1, unknown_id, signed_dropped, bad_signature) is one whose
+// length the parser trusts: its bytes are not scanned again.
 struct ParserStats {
   std::uint64_t bytes = 0;
   std::uint64_t frames = 0;           // delivered
-  std::uint64_t garbage_bytes = 0;    // skipped while looking for a start byte
-  std::uint64_t bad_crc = 0;
-  std::uint64_t unknown_id = 0;       // CRC cannot be checked without CRC_EXTRA: dropped
-  std::uint64_t truncated = 0;        // payload longer than the message allows
-  std::uint64_t v1_frames = 0;        // MAVLink 1 (0xFE) frames: skipped whole
-  std::uint64_t signed_dropped = 0;   // signed, and no verifier configured
-  std::uint64_t bad_signature = 0;    // signed, rejected by the verifier
-  std::uint64_t unknown_incompat = 0; // incompat flags other than signing
+  std::uint64_t frame_bytes = 0;      // bytes of delivered frames
+  std::uint64_t dropped_bytes = 0;    // bytes of frames dropped whole
+  std::uint64_t garbage_bytes = 0;    // not part of a frame (the start byte of a rejected candidate included)
+  std::uint64_t bad_crc = 0;          // checksum mismatch (v2, or v1 of a known id): rejected, rescanned
+  std::uint64_t unknown_id = 0;       // CRC cannot be checked without CRC_EXTRA: dropped whole by its length
+  // len greater than the known message's max_length: the length byte cannot
+  // be right (a frame the link cut short and whose bytes ran into the next
+  // one usually shows as bad_crc instead: the parser cannot tell the missing
+  // bytes from the next frame's). Rejected, rescanned. A frame cut off by the
+  // end of the input is not counted: it stays pending until more bytes come.
+  std::uint64_t truncated = 0;
+  // MAVLink 1 (0xFE) frames, skipped whole by their length, never delivered;
+  // one of a message this codec knows is skipped only when its CRC matches
+  // (otherwise bad_crc and rescanned).
+  std::uint64_t v1_frames = 0;
+  std::uint64_t signed_dropped = 0;   // signed, CRC good, and no verifier configured: dropped whole
+  std::uint64_t bad_signature = 0;    // signed, CRC good, rejected by the verifier: dropped whole
+  std::uint64_t unknown_incompat = 0; // incompat flags other than signing: rejected, rescanned
   std::uint64_t sequence_gaps = 0;    // frames missing by sequence number, summed over peers
   std::uint64_t peers_overflow = 0;   // frames from more peers than the table holds (gaps not tracked)
 };
 
-// Sequence tracking for one (sysid, compid).
+// Sequence tracking for one (sysid, compid), over every frame consumed whole
+// (delivered, v1, unknown id, signed without a verifier) but one whose
+// signature the verifier rejected (it may not be that peer's). A gap is
+// (seq - last_seq - 1) mod 256, so a repeated sequence number counts 255.
 struct PeerStats {
   std::uint8_t sysid = 0;
   std::uint8_t compid = 0;
@@ -123,6 +146,8 @@ class SignatureVerifier {
   [[nodiscard]] virtual bool verify(const Frame& frame) noexcept = 0;
 };
 
+// The stream parser. Its state is fixed arrays (no std::vector or string,
+// no allocation at all), and no input makes it throw.
 class Parser {
  public:
   static constexpr std::size_t kMaxPeers = 16;
@@ -133,12 +158,19 @@ class Parser {
   void feed(const std::uint8_t* data, std::size_t n, F&& on_frame) {
     for (std::size_t i = 0; i < n; ++i) {
       if (push(data[i])) on_frame(frame_);
+      while (poll()) on_frame(frame_);
     }
   }
 
   // One byte; true when it completed a valid frame (then frame() holds it
-  // until the next push).
+  // until the next push or poll).
   bool push(std::uint8_t byte) noexcept;
+  // After a rejected candidate the bytes behind its start byte are scanned
+  // again, and they can hold more than one complete frame, while push()
+  // reports one: a caller of push() calls poll() until it returns false to
+  // get the others now (push() would deliver them one per byte otherwise).
+  // feed() does this itself.
+  bool poll() noexcept;
   [[nodiscard]] const Frame& frame() const noexcept { return frame_; }
 
   void set_verifier(SignatureVerifier* verifier) noexcept { verifier_ = verifier; }
@@ -146,19 +178,30 @@ class Parser {
   [[nodiscard]] const ParserStats& stats() const noexcept { return stats_; }
   [[nodiscard]] const PeerStats* peers() const noexcept { return peers_.data(); }
   [[nodiscard]] std::size_t peer_count() const noexcept { return peer_count_; }
+  // Bytes received but not yet in a ParserStats bucket: an incomplete frame,
+  // and bytes waiting to be scanned again.
+  [[nodiscard]] std::size_t pending_bytes() const noexcept { return held_; }
 
  private:
-  // Implementation state: the parser's state machine position, the bytes of
-  // the frame being assembled, the table of peers.
-  enum class State : std::uint8_t { kIdle, kHeader, kBody, kSkipV1 };
-  bool finish() noexcept;
-  void track_sequence() noexcept;
+  enum class Outcome : std::uint8_t { kMore, kDelivered, kConsumed, kRejected, kGarbage };
+  // Advances over hold_[scan_]; what became of the candidate.
+  Outcome step() noexcept;
+  Outcome finish_v2() noexcept;
+  Outcome finish_v1() noexcept;
+  // Runs step() over the unscanned bytes until a frame is delivered or none are left.
+  bool run() noexcept;
+  void drop_front(std::size_t n) noexcept;
+  void track_sequence(std::uint8_t sysid, std::uint8_t compid, std::uint8_t seq) noexcept;
 
-  State state_ = State::kIdle;
-  std::size_t need_ = 0;  // bytes still expected in the current state
+  // hold_[0, scan_) is the candidate frame so far (hold_[0] its start byte),
+  // hold_[scan_, held_) bytes received but not scanned yet (after a
+  // rejection). A candidate never exceeds kMaxFrameLength, and neither does
+  // what is held (each delivery frees at least a whole frame).
+  std::array<std::uint8_t, kMaxFrameLength + 1> hold_{};
+  std::size_t held_ = 0;
+  std::size_t scan_ = 0;
+  std::size_t need_ = 0;  // the candidate's total length, once its header says (0 before)
   Frame frame_;
-  Frame work_;
-  std::size_t have_ = 0;  // bytes of work_.raw filled
   SignatureVerifier* verifier_ = nullptr;
   ParserStats stats_;
   std::array<PeerStats, kMaxPeers> peers_{};

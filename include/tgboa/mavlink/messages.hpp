@@ -109,10 +109,10 @@ struct SetPositionTargetLocalNed {  // SET_POSITION_TARGET_LOCAL_NED (84)
   static constexpr std::uint16_t kIgnoreVx = 8, kIgnoreVy = 16, kIgnoreVz = 32;
   static constexpr std::uint16_t kIgnoreAx = 64, kIgnoreAy = 128, kIgnoreAz = 256;
   static constexpr std::uint16_t kForceSet = 512, kIgnoreYaw = 1024, kIgnoreYawRate = 2048;
-  // Velocity + yaw (3527 = 0b1101_1100_0111: position, acceleration, yaw rate ignored).
+  // Velocity + yaw (2503 = 0b1001_1100_0111: position, acceleration, yaw rate ignored).
   static constexpr std::uint16_t kVelocityYaw = kIgnoreX | kIgnoreY | kIgnoreZ | kIgnoreAx | kIgnoreAy | kIgnoreAz |
                                                 kIgnoreYawRate;
-  // Position + yaw (3576).
+  // Position + yaw (2552 = 0b1001_1111_1000: velocity, acceleration, yaw rate ignored).
   static constexpr std::uint16_t kPositionYaw = kIgnoreVx | kIgnoreVy | kIgnoreVz | kIgnoreAx | kIgnoreAy |
                                                 kIgnoreAz | kIgnoreYawRate;
   std::uint32_t time_boot_ms = 0;
