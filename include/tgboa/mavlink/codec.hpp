@@ -99,7 +99,13 @@ class Encoder {
 // garbage and every byte after it is scanned again, because a real frame can
 // begin inside a corrupted one. A frame that is consumed whole (delivered, or
 // dropped as v1, unknown_id, signed_dropped, bad_signature) is one whose
-// length the parser trusts: its bytes are not scanned again.
+// length the parser trusts: its bytes are not scanned again. The price of
+// trusting it: an unknown id cannot be checked, so a frame the link cut
+// inside its 10-byte header, whose message id then comes from the next
+// frame's bytes, is usually skipped as unknown_id by its length, and the
+// frames within those bytes with it (the reference C parser and pymavlink
+// consume such frames too; rescanning every unknown frame instead would
+// report a PX4 link's unknown traffic as garbage).
 struct ParserStats {
   std::uint64_t bytes = 0;
   std::uint64_t frames = 0;           // delivered
