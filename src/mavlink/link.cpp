@@ -323,6 +323,9 @@ class UdpLink : public PollingLink {
         got = capacity;
       }
       if (from_len >= sizeof from && from.sin_family == AF_INET) on_datagram_from(from);
+      // An empty datagram still names its sender, but 0 must keep meaning
+      // "timeout or interrupt" to the caller: wait on.
+      if (got == 0) continue;
       stats_.bytes_received.fetch_add(got, std::memory_order_relaxed);
       return got;
     }
@@ -400,7 +403,12 @@ class UdpInLink final : public UdpLink {
 // to it: sends to a port nobody listens on succeed and are simply lost.
 class UdpOutLink final : public UdpLink {
  public:
-  UdpOutLink(const LinkUrl& url, sockaddr_in remote) : UdpLink(url, any_port()), remote_(remote) {}
+  UdpOutLink(const LinkUrl& url, sockaddr_in remote) : UdpLink(url, any_port()), remote_(remote) {
+    // A ground station is often reached at a subnet broadcast address
+    // (udpout://192.168.1.255:14550); without this every send is EACCES.
+    const int on = 1;
+    if (::setsockopt(fd_.get(), SOL_SOCKET, SO_BROADCAST, &on, sizeof on) != 0) fail("cannot allow broadcast", errno);
+  }
 
   bool send(const std::uint8_t* data, std::size_t n) noexcept override { return send_to(data, n, remote_); }
 
@@ -423,11 +431,7 @@ class SerialLink final : public PollingLink {
  public:
   explicit SerialLink(const LinkUrl& url) : PollingLink(url) {
     speed_t speed{};
-    if (!baud_constant(url.baud, speed)) {
-      throw core::ConfigError("", "bad link URL '" + core::printable(url_text(url), kUrlQuoteBytes) +
-                                      "': unsupported baud " + std::to_string(url.baud) +
-                                      " (supported: " + supported_bauds() + ")");
-    }
+    baud_constant(url.baud, speed);  // validate() has rejected every other rate
     // O_NONBLOCK stays set: reads and writes never wait, poll() does the waiting.
     fd_ = Fd(::open(url.device.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC));
     if (fd_.get() < 0) fail("cannot open " + core::printable(url.device, kUrlQuoteBytes), errno);
@@ -487,6 +491,8 @@ class SerialLink final : public PollingLink {
         stats_.bytes_received.fetch_add(static_cast<std::size_t>(n), std::memory_order_relaxed);
         return static_cast<std::size_t>(n);
       }
+      // A hung-up tty reads 0 (a pty whose master closed, a modem that
+      // dropped carrier) or fails (EIO: a USB adapter unplugged).
       const bool hung_up = (revents & (POLLHUP | POLLERR)) != 0;
       if (n == 0) fail("the device hung up", EIO);
       const int err = errno;
@@ -495,7 +501,7 @@ class SerialLink final : public PollingLink {
         if (hung_up) fail("the device hung up", EIO);
         continue;
       }
-      fail("the device failed", err);
+      fail(hung_up ? "the device hung up" : "the device failed", err);
     }
   }
 

@@ -23,6 +23,22 @@
 
 #include "tgboa/core/config_error.hpp"
 
+// Counts every operator new in the process, for the no-allocation test
+// (tgboa_alloc_counter would be the same; this keeps the test's link line
+// as it is).
+namespace {
+std::atomic<std::uint64_t> g_allocations{0};
+}  // namespace
+[[gnu::noinline]] void* operator new(std::size_t n) {
+  g_allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n == 0 ? 1 : n)) return p;
+  throw std::bad_alloc();
+}
+// Out of line, as if in their own file: inlined next to a new-expression,
+// GCC would take the free() for a mismatched deallocation.
+[[gnu::noinline]] void operator delete(void* p) noexcept { std::free(p); }
+[[gnu::noinline]] void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
 namespace tgboa::mavlink {
 namespace {
 
@@ -262,6 +278,17 @@ TEST(Udp, UdpInAnswersThePeerThatSpokeLast) {
   EXPECT_EQ(receive_text(*a), "to a again");
 }
 
+TEST(Udp, AnEmptyDatagramNamesThePeerButIsNoData) {
+  UdpIn in = open_udpin();
+  ASSERT_TRUE(in.link);
+  auto out = open_udpout(in.port);
+  ASSERT_TRUE(out->send(nullptr, 0));
+  // receive() waits on past it: 0 still means timeout.
+  EXPECT_EQ(receive_text(*in.link, 100ms), "");
+  ASSERT_TRUE(send_text(*in.link, "seen you"));
+  EXPECT_EQ(receive_text(*out), "seen you");
+}
+
 TEST(Udp, ADatagramLargerThanTheBufferIsCutAndCounted) {
   UdpIn in = open_udpin();
   ASSERT_TRUE(in.link);
@@ -364,6 +391,34 @@ TEST(Udp, SendAndReceiveRunConcurrently) {
   EXPECT_GE(in.link->stats().peer_changes.load(), 1U);
   // Replies went to a or b, never anywhere else.
   EXPECT_EQ(in.link->stats().send_errors.load(), 0U);
+}
+
+TEST(Udp, SendAndReceiveDoNotAllocate) {
+  UdpIn in = open_udpin();
+  ASSERT_TRUE(in.link);
+  auto out = open_udpout(in.port);
+  std::array<std::uint8_t, 280> frame{};
+  std::array<std::uint8_t, 2048> buf{};
+  ASSERT_TRUE(out->send(frame.data(), frame.size()));  // the peer speaks first
+  ASSERT_EQ(in.link->receive(buf.data(), buf.size(), 2000ms), frame.size());
+  const std::uint64_t before = g_allocations.load();
+  std::size_t delivered = 0;
+  for (int i = 0; i < 100; ++i) {
+    (void)out->send(frame.data(), frame.size());
+    delivered += in.link->receive(buf.data(), buf.size(), 2000ms);
+    (void)in.link->send(frame.data(), frame.size());
+    delivered += out->receive(buf.data(), buf.size(), 2000ms);
+  }
+  in.link->interrupt();
+  delivered += in.link->receive(buf.data(), buf.size(), 2000ms);
+  (void)in.link->stats().bytes_sent.load();
+  const std::uint64_t allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0U);
+  EXPECT_EQ(delivered, 200 * frame.size());
+  // The counter counts: describe() builds a string longer than SSO holds.
+  const std::uint64_t control = g_allocations.load();
+  EXPECT_GT(in.link->describe().size(), 15U);
+  EXPECT_GT(g_allocations.load(), control);
 }
 
 // --- interrupt -----------------------------------------------------------
@@ -525,6 +580,39 @@ TEST(Serial, A64KiBTransferArrivesIntactBothWays) {
   EXPECT_EQ(link->stats().send_errors.load(), 0U);
 }
 
+TEST(Serial, SendAndReceiveDoNotAllocate) {
+  Pty pty;
+  ASSERT_FALSE(pty.slave.empty()) << "no pseudo-terminal";
+  auto link = open_link(pty.url());
+  std::array<std::uint8_t, 280> frame{};
+  std::array<std::uint8_t, 512> buf{};
+  const std::uint64_t before = g_allocations.load();
+  std::size_t to_master = 0;
+  std::size_t to_link = 0;
+  for (int i = 0; i < 50; ++i) {
+    (void)link->send(frame.data(), frame.size());
+    for (std::size_t got = 0; got < frame.size();) {
+      pollfd p{pty.master, POLLIN, 0};
+      if (::poll(&p, 1, 2000) <= 0) break;
+      const ssize_t r = ::read(pty.master, buf.data(), frame.size() - got);
+      if (r <= 0) break;
+      got += static_cast<std::size_t>(r);
+      to_master += static_cast<std::size_t>(r);
+    }
+    if (::write(pty.master, frame.data(), frame.size()) != static_cast<ssize_t>(frame.size())) break;
+    for (std::size_t got = 0; got < frame.size();) {
+      const std::size_t n = link->receive(buf.data(), frame.size() - got, 2000ms);
+      if (n == 0) break;
+      got += n;
+      to_link += n;
+    }
+  }
+  const std::uint64_t allocations = g_allocations.load() - before;
+  EXPECT_EQ(allocations, 0U);
+  EXPECT_EQ(to_master, 50 * frame.size());
+  EXPECT_EQ(to_link, 50 * frame.size());
+}
+
 TEST(Serial, AFullQueueDropsTheRestAndCountsIt) {
   Pty pty;
   ASSERT_FALSE(pty.slave.empty()) << "no pseudo-terminal";
@@ -557,6 +645,10 @@ TEST(Serial, ClosingTheMasterEndsReceiveWithOneLine) {
     EXPECT_NE(what.find("hung up"), std::string::npos) << what;
   }
   EXPECT_LT(Clock::now() - t0, 1s);
+  // send() on the dead device refuses and counts, never throws.
+  const auto b = bytes("late");
+  EXPECT_FALSE(link->send(b.data(), b.size()));
+  EXPECT_EQ(link->stats().send_errors.load(), 1U);
 }
 
 TEST(Serial, InterruptWakesASerialReceive) {
