@@ -93,3 +93,7 @@ tgboa_add_test(mavlink_codec_test SOURCES mavlink/codec_test.cpp mavlink/message
                LABELS unit)
 # The transports on loopback and a pseudo-terminal pair.
 tgboa_add_test(mavlink_link_test SOURCES mavlink/link_test.cpp LIBS tgboa_mavlink_link LABELS unit)
+# The codec against an independent MAVLink implementation: node-mavlink, pinned in tests/mavlink/peer
+# (installed by tools/setup; a missing peer fails the test).
+tgboa_add_test(mavlink_peer_test SOURCES mavlink/peer_interop_test.cpp
+               LIBS tgboa_mavlink nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)

@@ -1,0 +1,624 @@
+// tgboa's MAVLink 2 codec against an independent implementation: node-mavlink
+// (npm, ArduPilot's organisation), pinned in tests/mavlink/peer and installed
+// by tools/setup. Every message our Encoder builds must decode in
+// node-mavlink with no CRC error and the same field values; every frame
+// node-mavlink builds (truncated payloads, extensions set and unset) must
+// parse in our Parser with the same values. Floats are compared as float32
+// (both sides carry float32 on the wire). A missing peer fails the test,
+// never skips it: CI installs it.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "support/run_process.hpp"
+#include "tgboa/mavlink/codec.hpp"
+#include "tgboa/mavlink/messages.hpp"
+
+namespace tgboa::mavlink {
+namespace {
+
+using nlohmann::json;
+using testing::run_command;
+using testing::shell_quote;
+
+const std::string kPeerDir = std::string(TGBOA_SOURCE_DIR) + "/tests/mavlink/peer";
+// Each node process is bounded; node starts in ~0.1 s, the scripts run in well under a second.
+constexpr int kChildTimeoutSeconds = 60;
+
+// Empty when node and the peer's node_modules are there, else the one line to print.
+std::string peer_missing() {
+  if (run_command("command -v node").exit_code != 0) {
+    return "node is not installed: run tools/setup (it installs nodejs and the node-mavlink peer)";
+  }
+  if (!std::filesystem::exists(kPeerDir + "/node_modules/node-mavlink/package.json")) {
+    return "tests/mavlink/peer/node_modules is missing: run tools/setup (npm ci of the pinned node-mavlink)";
+  }
+  return "";
+}
+
+testing::ProcessResult run_peer(const std::string& script, const std::string& args) {
+  return run_command("timeout -k 5 " + std::to_string(kChildTimeoutSeconds) + " node " +
+                     shell_quote(kPeerDir + "/" + script) + " " + args);
+}
+
+std::vector<json> json_lines(const std::string& text) {
+  std::vector<json> out;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) out.push_back(json::parse(line));
+  }
+  return out;
+}
+
+// --- Our messages as JSON, with common.xml's field names. Floats are numbers
+// (exact as double) or, when not finite, "NaN"/"Infinity"/"-Infinity", as the
+// peer writes them.
+json f32(float v) {
+  if (std::isnan(v)) return "NaN";
+  if (std::isinf(v)) return v > 0 ? "Infinity" : "-Infinity";
+  return static_cast<double>(v);
+}
+template <std::size_t N>
+json f32(const std::array<float, N>& a) {
+  json out = json::array();
+  for (const float v : a) out.push_back(f32(v));
+  return out;
+}
+template <std::size_t N>
+json u16(const std::array<std::uint16_t, N>& a) {
+  json out = json::array();
+  for (const std::uint16_t v : a) out.push_back(v);
+  return out;
+}
+
+json fields(const Heartbeat& m) {
+  return {{"custom_mode", m.custom_mode}, {"type", m.type},
+          {"autopilot", m.autopilot},     {"base_mode", m.base_mode},
+          {"system_status", m.system_status}, {"mavlink_version", m.mavlink_version}};
+}
+json fields(const Attitude& m) {
+  return {{"time_boot_ms", m.time_boot_ms}, {"roll", f32(m.roll)},           {"pitch", f32(m.pitch)},
+          {"yaw", f32(m.yaw)},              {"rollspeed", f32(m.rollspeed)}, {"pitchspeed", f32(m.pitchspeed)},
+          {"yawspeed", f32(m.yawspeed)}};
+}
+json fields(const LocalPositionNed& m) {
+  return {{"time_boot_ms", m.time_boot_ms}, {"x", f32(m.x)},   {"y", f32(m.y)},  {"z", f32(m.z)},
+          {"vx", f32(m.vx)},                {"vy", f32(m.vy)}, {"vz", f32(m.vz)}};
+}
+json fields(const SetPositionTargetLocalNed& m) {
+  return {{"time_boot_ms", m.time_boot_ms}, {"x", f32(m.x)},     {"y", f32(m.y)},
+          {"z", f32(m.z)},                  {"vx", f32(m.vx)},   {"vy", f32(m.vy)},
+          {"vz", f32(m.vz)},                {"afx", f32(m.afx)}, {"afy", f32(m.afy)},
+          {"afz", f32(m.afz)},              {"yaw", f32(m.yaw)}, {"yaw_rate", f32(m.yaw_rate)},
+          {"type_mask", m.type_mask},       {"target_system", m.target_system},
+          {"target_component", m.target_component}, {"coordinate_frame", m.coordinate_frame}};
+}
+json fields(const ObstacleDistance& m) {
+  return {{"time_usec", m.time_usec},       {"distances", u16(m.distances)},
+          {"min_distance", m.min_distance}, {"max_distance", m.max_distance},
+          {"sensor_type", m.sensor_type},   {"increment", m.increment},
+          {"increment_f", f32(m.increment_f)}, {"angle_offset", f32(m.angle_offset)},
+          {"frame", m.frame}};
+}
+json fields(const Odometry& m) {
+  return {{"time_usec", m.time_usec},
+          {"x", f32(m.x)},
+          {"y", f32(m.y)},
+          {"z", f32(m.z)},
+          {"q", f32(m.q)},
+          {"vx", f32(m.vx)},
+          {"vy", f32(m.vy)},
+          {"vz", f32(m.vz)},
+          {"rollspeed", f32(m.rollspeed)},
+          {"pitchspeed", f32(m.pitchspeed)},
+          {"yawspeed", f32(m.yawspeed)},
+          {"pose_covariance", f32(m.pose_covariance)},
+          {"velocity_covariance", f32(m.velocity_covariance)},
+          {"frame_id", m.frame_id},
+          {"child_frame_id", m.child_frame_id},
+          {"reset_counter", m.reset_counter},
+          {"estimator_type", m.estimator_type},
+          {"quality", m.quality}};
+}
+json fields(const CommandLong& m) {
+  return {{"param1", f32(m.param1)},  {"param2", f32(m.param2)}, {"param3", f32(m.param3)},
+          {"param4", f32(m.param4)},  {"param5", f32(m.param5)}, {"param6", f32(m.param6)},
+          {"param7", f32(m.param7)},  {"command", m.command},    {"target_system", m.target_system},
+          {"target_component", m.target_component}, {"confirmation", m.confirmation}};
+}
+json fields(const CommandAck& m) {
+  return {{"command", m.command},
+          {"result", m.result},
+          {"progress", m.progress},
+          {"result_param2", m.result_param2},
+          {"target_system", m.target_system},
+          {"target_component", m.target_component}};
+}
+
+// Calls fn(message) with the frame decoded as its message type; false for an id not of our set.
+template <class F>
+bool visit(const Frame& frame, F&& fn) {
+  switch (frame.msgid) {
+    case Heartbeat::kId: fn(frame.as<Heartbeat>()); return true;
+    case Attitude::kId: fn(frame.as<Attitude>()); return true;
+    case LocalPositionNed::kId: fn(frame.as<LocalPositionNed>()); return true;
+    case SetPositionTargetLocalNed::kId: fn(frame.as<SetPositionTargetLocalNed>()); return true;
+    case ObstacleDistance::kId: fn(frame.as<ObstacleDistance>()); return true;
+    case Odometry::kId: fn(frame.as<Odometry>()); return true;
+    case CommandLong::kId: fn(frame.as<CommandLong>()); return true;
+    case CommandAck::kId: fn(frame.as<CommandAck>()); return true;
+    default: return false;
+  }
+}
+
+float json_float(const json& j) {
+  if (j.is_string()) {
+    const auto s = j.get<std::string>();
+    if (s == "NaN") return std::numeric_limits<float>::quiet_NaN();
+    if (s == "Infinity") return std::numeric_limits<float>::infinity();
+    if (s == "-Infinity") return -std::numeric_limits<float>::infinity();
+    ADD_FAILURE() << "not a float: " << j;
+    return 0;
+  }
+  return static_cast<float>(j.get<double>());
+}
+
+// The peer's value against ours; which fields are floats is ours to say
+// (the peer writes 1.0 as 1).
+void expect_same(const json& peer, const json& ours, const std::string& where) {
+  if (ours.is_object()) {
+    ASSERT_TRUE(peer.is_object()) << where << ": " << peer;
+    EXPECT_EQ(peer.size(), ours.size()) << where << ": field sets differ\n peer " << peer << "\n ours " << ours;
+    for (const auto& [key, value] : ours.items()) {
+      ASSERT_TRUE(peer.contains(key)) << where << ": the peer has no field " << key;
+      expect_same(peer[key], value, where + "." + key);
+    }
+    return;
+  }
+  if (ours.is_array()) {
+    ASSERT_TRUE(peer.is_array() && peer.size() == ours.size()) << where << ": peer " << peer << ", ours " << ours;
+    for (std::size_t i = 0; i < ours.size(); ++i) expect_same(peer[i], ours[i], where + "[" + std::to_string(i) + "]");
+    return;
+  }
+  if (ours.is_number_float() || ours.is_string()) {
+    ASSERT_TRUE(peer.is_number() || peer.is_string()) << where << ": " << peer;
+    const float a = json_float(peer);
+    const float b = json_float(ours);
+    EXPECT_TRUE((std::isnan(a) && std::isnan(b)) || a == b)
+        << where << ": peer " << peer << " (float32 " << a << "), ours " << ours << " (" << b << ")";
+    return;
+  }
+  EXPECT_EQ(peer, ours) << where;
+}
+
+std::vector<std::uint8_t> from_hex(const std::string& hex) {
+  std::vector<std::uint8_t> out;
+  for (std::size_t i = 0; i + 1 < hex.size(); i += 2) {
+    out.push_back(static_cast<std::uint8_t>(std::stoi(hex.substr(i, 2), nullptr, 16)));
+  }
+  return out;
+}
+
+std::string to_hex(const std::uint8_t* p, std::size_t n) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out;
+  for (std::size_t i = 0; i < n; ++i) {
+    out += kDigits[p[i] >> 4];
+    out += kDigits[p[i] & 0xF];
+  }
+  return out;
+}
+
+class PeerInterop : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const std::string why = peer_missing();
+    if (!why.empty()) GTEST_FAIL() << why;
+    dir_ = testing::make_temp_dir("mavlink-peer");
+  }
+  void TearDown() override {
+    if (!dir_.empty()) std::filesystem::remove_all(dir_);
+  }
+  std::string dir_;
+};
+
+// --- Our Encoder -> node-mavlink.
+
+struct Sent {
+  std::uint32_t msgid = 0;
+  std::uint8_t sysid = 0, compid = 0, seq = 0, payload_length = 0;
+  json fields;
+  std::string what;
+};
+
+class Stream {
+ public:
+  template <class M>
+  void put(Encoder& encoder, const M& m, const std::string& what) {
+    std::array<std::uint8_t, kMaxFrameLength> out{};
+    const std::uint8_t seq = encoder.next_seq();
+    const std::size_t n = encoder.encode(m, out);
+    ASSERT_GE(n, kHeaderLength + 1 + kChecksumLength) << what;
+    bytes_.insert(bytes_.end(), out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
+    sent_.push_back({M::kId, encoder.sysid(), encoder.compid(), seq, out[1], fields(m), what});
+  }
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+  const std::vector<Sent>& sent() const { return sent_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+  std::vector<Sent> sent_;
+};
+
+std::array<std::uint16_t, ObstacleDistance::kCells> mixed_distances(std::uint16_t seed) {
+  std::array<std::uint16_t, ObstacleDistance::kCells> d{};
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    d[i] = i % 11 == 0 ? ObstacleDistance::kUnknown
+                       : (i % 5 == 0 ? 2001 : static_cast<std::uint16_t>(seed + 37 * i));
+  }
+  return d;
+}
+
+// One of each message, extensions set and unset, values that are not round.
+void put_all(Stream& s, Encoder& e, int round) {
+  const float k = 1.0F + 0.125F * static_cast<float>(round);
+  Heartbeat hb;
+  hb.type = mav::kTypeQuadrotor;
+  hb.autopilot = mav::kAutopilotPx4;
+  hb.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagSafetyArmed;
+  hb.custom_mode = mav::kPx4MainModeOffboard << mav::kPx4MainModeShift;
+  hb.system_status = mav::kStateActive;
+  s.put(e, hb, "heartbeat px4");
+  Heartbeat companion;
+  companion.type = mav::kTypeOnboardController;
+  companion.autopilot = mav::kAutopilotInvalid;
+  s.put(e, companion, "heartbeat onboard controller (zeros inside)");
+
+  Attitude att;
+  att.time_boot_ms = 123456789U + static_cast<std::uint32_t>(round);
+  att.roll = 0.1F * k;
+  att.pitch = -0.25F * k;
+  att.yaw = 3.1F;
+  att.rollspeed = -0.01F;
+  att.pitchspeed = 0.02F;
+  att.yawspeed = 1.5F * k;
+  s.put(e, att, "attitude");
+  att.rollspeed = att.pitchspeed = att.yawspeed = 0;
+  s.put(e, att, "attitude zero rates (truncated)");
+
+  LocalPositionNed pos;
+  pos.time_boot_ms = 4000000000U;
+  pos.x = 12.5F * k;
+  pos.y = -3.75F;
+  pos.z = -1.2F;
+  pos.vx = 0.5F;
+  pos.vy = -0.333F;
+  pos.vz = 1e-7F;
+  s.put(e, pos, "local position");
+
+  SetPositionTargetLocalNed vel;
+  vel.time_boot_ms = 55555;
+  vel.type_mask = SetPositionTargetLocalNed::kVelocityYaw;
+  vel.vx = 1.5F * k;
+  vel.vy = -0.5F;
+  vel.vz = -0.25F;
+  vel.yaw = 0.785398F;
+  vel.target_system = 1;
+  vel.target_component = 1;
+  vel.coordinate_frame = mav::kFrameLocalNed;
+  s.put(e, vel, "setpoint velocity+yaw");
+  SetPositionTargetLocalNed p;
+  p.time_boot_ms = 1;
+  p.type_mask = SetPositionTargetLocalNed::kPositionYaw;
+  p.x = 10;
+  p.y = 2;
+  p.z = -3;
+  p.yaw = -1.2F;
+  p.yaw_rate = 0.2F;
+  p.afx = 7.7F;
+  p.target_system = 1;
+  p.coordinate_frame = mav::kFrameBodyFrd;
+  s.put(e, p, "setpoint position+yaw body frd");
+
+  ObstacleDistance od;
+  od.time_usec = 1234567890123456789ULL + static_cast<std::uint64_t>(round);
+  od.distances = mixed_distances(static_cast<std::uint16_t>(30 + round));
+  od.min_distance = 20;
+  od.max_distance = 2000;
+  od.increment_f = 2.5F;
+  od.angle_offset = -88.75F;
+  od.frame = mav::kFrameBodyFrd;
+  s.put(e, od, "obstacle distance with extensions");
+  ObstacleDistance legacy = od;
+  legacy.increment = 5;
+  legacy.increment_f = 0;
+  legacy.angle_offset = 0;
+  legacy.frame = 0;
+  s.put(e, legacy, "obstacle distance without extensions");
+
+  Odometry odo;
+  odo.time_usec = 18446744073709551615ULL - static_cast<std::uint64_t>(round);
+  odo.x = 1;
+  odo.y = 2;
+  odo.z = -3 * k;
+  odo.q = {0.7071068F, 0, 0, 0.7071068F};
+  odo.vx = 0.1F;
+  odo.vy = 0.2F;
+  odo.vz = 0.3F;
+  odo.rollspeed = 0.01F;
+  odo.pitchspeed = -0.02F;
+  odo.yawspeed = 0.03F;
+  for (std::size_t i = 0; i < 21; ++i) {
+    odo.pose_covariance[i] = 0.001F * static_cast<float>(i + 1);
+    odo.velocity_covariance[i] = 0.01F * static_cast<float>(i + 1);
+  }
+  odo.reset_counter = 3;
+  odo.estimator_type = 3;
+  odo.quality = -1;
+  s.put(e, odo, "odometry with extensions");
+  Odometry unknown_cov;
+  unknown_cov.time_usec = 100;
+  unknown_cov.x = -5.5F;
+  unknown_cov.pose_covariance[0] = std::numeric_limits<float>::quiet_NaN();
+  unknown_cov.velocity_covariance[0] = std::numeric_limits<float>::quiet_NaN();
+  s.put(e, unknown_cov, "odometry without extensions, unknown covariance");
+
+  CommandLong mode;
+  mode.command = mav::kCmdDoSetMode;
+  mode.param1 = mav::kModeFlagCustomModeEnabled;
+  mode.param2 = static_cast<float>(mav::kPx4MainModeOffboard);
+  mode.target_system = 1;
+  mode.target_component = 1;
+  s.put(e, mode, "command long do_set_mode");
+  CommandLong arm;
+  arm.command = mav::kCmdComponentArmDisarm;
+  arm.param1 = 1;
+  arm.param2 = 21196;
+  arm.param7 = -1.5F * k;
+  arm.target_system = 1;
+  arm.target_component = 1;
+  arm.confirmation = static_cast<std::uint8_t>(round);
+  s.put(e, arm, "command long arm");
+
+  CommandAck ack;
+  ack.command = mav::kCmdDoSetMode;
+  ack.result = mav::kResultAccepted;
+  s.put(e, ack, "command ack without extensions");
+  CommandAck full;
+  full.command = mav::kCmdComponentArmDisarm;
+  full.result = mav::kResultDenied;
+  full.progress = 50;
+  full.result_param2 = -7 - round;
+  full.target_system = 42;
+  full.target_component = 197;
+  s.put(e, full, "command ack with extensions");
+  s.put(e, CommandAck{}, "command ack all zero");
+}
+
+TEST_F(PeerInterop, EveryMessageOurEncoderBuildsDecodesInNodeMavlink) {
+  Encoder autopilot(1, 1);
+  Encoder companion(42, 197);
+  // The companion's sequence starts near 255 so that it wraps in the stream.
+  std::array<std::uint8_t, kMaxFrameLength> scratch{};
+  while (companion.next_seq() != 250) (void)companion.encode(Heartbeat{}, scratch);
+  Stream s;
+  for (int round = 0; round < 3; ++round) {
+    put_all(s, autopilot, round);
+    put_all(s, companion, round);
+  }
+  const std::string path = dir_ + "/ours.bin";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(s.bytes().data()), static_cast<std::streamsize>(s.bytes().size()));
+  }
+  const auto r = run_peer("decode.mjs", shell_quote(path));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_FALSE(lines.empty()) << r.err;
+  const json& summary = lines.back();
+  ASSERT_TRUE(summary.value("summary", false)) << summary;
+  EXPECT_EQ(summary["crc_errors"], 0) << r.out;
+  EXPECT_EQ(summary["unknown"], 0);
+  EXPECT_EQ(summary["leftover_bytes"], 0);
+  EXPECT_EQ(summary["bytes"], s.bytes().size());
+  ASSERT_EQ(summary["packets"], s.sent().size()) << r.out;
+  ASSERT_EQ(lines.size(), s.sent().size() + 1);
+  for (std::size_t i = 0; i < s.sent().size(); ++i) {
+    const Sent& sent = s.sent()[i];
+    const json& got = lines[i];
+    const std::string where = "frame " + std::to_string(i) + " (" + sent.what + ", sysid " +
+                              std::to_string(sent.sysid) + ")";
+    ASSERT_TRUE(got.value("crc_ok", false)) << where << ": " << got;
+    EXPECT_EQ(got["msgid"], sent.msgid) << where;
+    EXPECT_EQ(got["version"], 2) << where;
+    EXPECT_EQ(got["sysid"], sent.sysid) << where;
+    EXPECT_EQ(got["compid"], sent.compid) << where;
+    EXPECT_EQ(got["seq"], sent.seq) << where;
+    EXPECT_EQ(got["incompat_flags"], 0) << where;
+    EXPECT_EQ(got["payload_length"], sent.payload_length) << where;
+    expect_same(got["fields"], sent.fields, where);
+  }
+}
+
+// --- node-mavlink -> our Parser.
+
+struct PeerFrames {
+  std::vector<json> expected;  // encode.mjs's lines, without the summary
+  std::vector<std::uint8_t> bytes;
+};
+
+PeerFrames run_encode() {
+  PeerFrames pf;
+  const std::string dir = testing::make_temp_dir("mavlink-peer-encode");
+  const std::string path = dir + "/peer.bin";
+  const auto r = run_peer("encode.mjs", shell_quote(path));
+  {
+    std::ifstream in(path, std::ios::binary);
+    pf.bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::filesystem::remove_all(dir);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  auto lines = json_lines(r.out);
+  if (lines.empty() || !lines.back().value("summary", false)) {
+    ADD_FAILURE() << "encode.mjs printed no summary:\n" << r.out << r.err;
+    return pf;
+  }
+  const json summary = lines.back();
+  lines.pop_back();
+  pf.expected = std::move(lines);
+  EXPECT_EQ(summary["frames"], pf.expected.size());
+  EXPECT_EQ(summary["bytes"], pf.bytes.size());
+  return pf;
+}
+
+// encode.mjs's output is the same on every run: run it once for the tests that read it.
+const PeerFrames& encode_with_peer() {
+  static const PeerFrames frames = run_encode();
+  return frames;
+}
+
+void expect_clean(const ParserStats& st, std::size_t frames, std::size_t bytes, const std::string& how) {
+  EXPECT_EQ(st.frames, frames) << how;
+  EXPECT_EQ(st.bytes, bytes) << how;
+  EXPECT_EQ(st.bad_crc, 0U) << how;
+  EXPECT_EQ(st.garbage_bytes, 0U) << how;
+  EXPECT_EQ(st.unknown_id, 0U) << how;
+  EXPECT_EQ(st.truncated, 0U) << how;
+  EXPECT_EQ(st.v1_frames, 0U) << how;
+  EXPECT_EQ(st.signed_dropped, 0U) << how;
+  EXPECT_EQ(st.unknown_incompat, 0U) << how;
+}
+
+TEST_F(PeerInterop, EveryFrameNodeMavlinkBuildsParsesInOurParser) {
+  const PeerFrames& pf = encode_with_peer();
+  ASSERT_FALSE(pf.expected.empty());
+
+  // The whole stream in one feed.
+  Parser parser;
+  std::vector<Frame> frames;
+  parser.feed(pf.bytes.data(), pf.bytes.size(), [&](const Frame& f) { frames.push_back(f); });
+  expect_clean(parser.stats(), pf.expected.size(), pf.bytes.size(), "one feed");
+  ASSERT_EQ(frames.size(), pf.expected.size());
+
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const json& want = pf.expected[i];
+    const Frame& f = frames[i];
+    const std::string where = "frame " + std::to_string(i) + " (" + want["case"].get<std::string>() + ")";
+    EXPECT_EQ(f.msgid, want["msgid"]) << where;
+    EXPECT_EQ(f.sysid, want["sysid"]) << where;
+    EXPECT_EQ(f.compid, want["compid"]) << where;
+    EXPECT_EQ(f.seq, want["seq"]) << where;
+    EXPECT_EQ(f.payload_length, want["payload_length"]) << where;
+    EXPECT_FALSE(f.is_signed) << where;
+    EXPECT_EQ(to_hex(f.raw.data(), f.raw_length), want["frame_hex"].get<std::string>()) << where;
+    json ours;
+    ASSERT_TRUE(visit(f, [&](const auto& m) { ours = fields(m); })) << where << ": msgid " << f.msgid;
+    expect_same(want["fields"], ours, where);
+  }
+}
+
+// The same stream in odd-sized pieces and byte by byte: frames split across
+// feeds are kept.
+TEST_F(PeerInterop, NodeMavlinkStreamParsesInAnyChunking) {
+  const PeerFrames& pf = encode_with_peer();
+  ASSERT_FALSE(pf.expected.empty());
+  for (const std::size_t chunk : {std::size_t{1}, std::size_t{7}, std::size_t{64}}) {
+    Parser parser;
+    std::size_t n = 0;
+    std::vector<std::uint32_t> ids;
+    for (std::size_t at = 0; at < pf.bytes.size(); at += chunk) {
+      const std::size_t len = std::min(chunk, pf.bytes.size() - at);
+      parser.feed(pf.bytes.data() + at, len, [&](const Frame& f) {
+        ids.push_back(f.msgid);
+        ++n;
+      });
+    }
+    expect_clean(parser.stats(), pf.expected.size(), pf.bytes.size(), "chunk " + std::to_string(chunk));
+    ASSERT_EQ(n, pf.expected.size()) << "chunk " << chunk;
+    for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(ids[i], pf.expected[i]["msgid"]) << "chunk " << chunk;
+  }
+}
+
+// Our Encoder, given the values node-mavlink decoded, builds the same bytes:
+// same payload truncation, same layout, same header. Only the sequence
+// number (the encoder owns it) and so the checksum may differ. One known
+// difference: node-mavlink sends an all-zero payload as length 0, where the
+// specification (and our encoder) keep the first byte.
+TEST_F(PeerInterop, OurEncoderBuildsTheBytesNodeMavlinkBuilds) {
+  const PeerFrames& pf = encode_with_peer();
+  ASSERT_FALSE(pf.expected.empty());
+  Parser parser;
+  std::size_t i = 0;
+  parser.feed(pf.bytes.data(), pf.bytes.size(), [&](const Frame& f) {
+    ASSERT_LT(i, pf.expected.size());
+    const json& want = pf.expected[i++];
+    const std::string where = want["case"].get<std::string>();
+    const std::vector<std::uint8_t> theirs = from_hex(want["frame_hex"].get<std::string>());
+    Encoder encoder(f.sysid, f.compid);
+    std::array<std::uint8_t, kMaxFrameLength> out{};
+    std::size_t n = 0;
+    ASSERT_TRUE(visit(f, [&](const auto& m) { n = encoder.encode(m, out); })) << where;
+    const std::string mine = to_hex(out.data(), n);
+    if (theirs[1] == 0) {
+      // All-zero payload: ours keeps one zero byte.
+      EXPECT_EQ(out[1], 1) << where << ": ours " << mine;
+      return;
+    }
+    ASSERT_EQ(n, theirs.size()) << where << "\n theirs " << want["frame_hex"] << "\n ours   " << mine;
+    for (std::size_t b = 0; b + kChecksumLength < n; ++b) {
+      if (b == 4) continue;  // seq
+      EXPECT_EQ(out[b], theirs[b]) << where << ": byte " << b << "\n theirs " << want["frame_hex"] << "\n ours   "
+                                   << mine;
+    }
+  });
+  EXPECT_EQ(i, pf.expected.size());
+}
+
+// The peer does catch a corrupt frame, so its zero CRC errors above mean
+// something: one payload bit flipped in the second of three frames.
+TEST_F(PeerInterop, NodeMavlinkReportsACorruptFrame) {
+  Encoder e(7, 1);
+  std::vector<std::uint8_t> bytes;
+  std::array<std::uint8_t, kMaxFrameLength> out{};
+  LocalPositionNed pos;
+  pos.x = 1;
+  pos.y = 2;
+  pos.z = 3;
+  std::size_t corrupt_at = 0;
+  for (int k = 0; k < 3; ++k) {
+    const std::size_t n = e.encode(pos, out);
+    if (k == 1) corrupt_at = bytes.size() + kHeaderLength + 5;
+    bytes.insert(bytes.end(), out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  bytes[corrupt_at] ^= 0x10;
+  const std::string path = dir_ + "/corrupt.bin";
+  {
+    std::ofstream f(path, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  }
+  const auto r = run_peer("decode.mjs", shell_quote(path));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back()["crc_errors"], 1) << r.out;
+  EXPECT_EQ(lines.back()["packets"], 2) << r.out;
+  // And ours agrees.
+  Parser parser;
+  parser.feed(bytes.data(), bytes.size(), [](const Frame&) {});
+  EXPECT_EQ(parser.stats().bad_crc, 1U);
+  EXPECT_EQ(parser.stats().frames, 2U);
+}
+
+}  // namespace
+}  // namespace tgboa::mavlink
