@@ -37,7 +37,8 @@ const distancesMixed = Array.from({ length: 72 }, (_, i) => {
 const distancesNearTail = Array.from({ length: 72 }, (_, i) => (i < 40 ? 500 + i : 0));
 const covariance = (scale) => Array.from({ length: 21 }, (_, i) => (i + 1) * scale);
 
-// [case name, sender, message id, values (common.xml names; unset fields are zero)]
+// [case name, sender, message id, values (common.xml names; unset fields are zero)].
+// POSITION_TARGET_TYPEMASK: 2503 velocity+yaw, 2552 position+yaw, 3527 velocity only.
 const cases = [
   ['heartbeat px4 offboard armed', 'autopilot', 0,
     { custom_mode: 6 << 16, type: 2, autopilot: 12, base_mode: 1 | 128, system_status: 4, mavlink_version: 3 }],
@@ -56,15 +57,15 @@ const cases = [
   ['local position zero velocity (truncated)', 'autopilot', 32,
     { time_boot_ms: 2000, x: 1e6, y: -1e-6, z: -100.125 }],
   ['setpoint velocity+yaw', 'companion', 84,
-    { time_boot_ms: 55555, vx: 1.5, vy: -0.5, vz: -0.25, yaw: 0.785398, type_mask: 3527,
+    { time_boot_ms: 55555, vx: 1.5, vy: -0.5, vz: -0.25, yaw: 0.785398, type_mask: 2503,
       target_system: 1, target_component: 1, coordinate_frame: 1 }],
   ['setpoint position+yaw body frd', 'companion', 84,
-    { time_boot_ms: 55575, x: 10, y: 2, z: -3, yaw: -1.2, type_mask: 3576,
+    { time_boot_ms: 55575, x: 10, y: 2, z: -3, yaw: -1.2, type_mask: 2552,
       target_system: 1, target_component: 1, coordinate_frame: 12 }],
   ['setpoint all fields', 'companion', 84,
     { time_boot_ms: 1, x: 1.1, y: 2.2, z: 3.3, vx: 4.4, vy: 5.5, vz: 6.6, afx: 7.7, afy: 8.8, afz: 9.9,
       yaw: -0.1, yaw_rate: 0.2, type_mask: 512, target_system: 255, target_component: 255, coordinate_frame: 8 }],
-  ['setpoint zero targets and frame (truncated into type_mask)', 'companion', 84,
+  ['setpoint velocity only, zero targets and frame (truncated into type_mask)', 'companion', 84,
     { time_boot_ms: 7, vx: 0.1, type_mask: 3527 }],
   ['obstacle distance with extensions', 'companion', 330,
     { time_usec: 1234567890123456789n, distances: distancesMixed, min_distance: 20, max_distance: 2000,
