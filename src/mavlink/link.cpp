@@ -274,7 +274,10 @@ class PollingLink : public Link {
 };
 
 std::chrono::steady_clock::time_point deadline_after(std::chrono::milliseconds timeout) {
-  return std::chrono::steady_clock::now() + std::max(timeout, std::chrono::milliseconds(0));
+  // "Wait for ever" is often spelt milliseconds::max(), which would overflow
+  // the clock's nanoseconds; a year is for ever enough.
+  constexpr std::chrono::milliseconds kLongest = std::chrono::hours(24 * 365);
+  return std::chrono::steady_clock::now() + std::clamp(timeout, std::chrono::milliseconds(0), kLongest);
 }
 
 // Socket errors that say something about the network or a peer (often an

@@ -433,7 +433,8 @@ TEST(Interrupt, WakesABlockedReceiveFromAnotherThread) {
     std::array<std::uint8_t, 64> buf{};
     entered.store(true);
     const auto t0 = Clock::now();
-    got = in.link->receive(buf.data(), buf.size(), 10s);
+    // "For ever", which must not overflow the deadline arithmetic either.
+    got = in.link->receive(buf.data(), buf.size(), std::chrono::milliseconds::max());
     took = Clock::now() - t0;
   });
   while (!entered.load()) std::this_thread::yield();
