@@ -6,10 +6,16 @@
 // parse in our Parser with the same values. Floats are compared as float32
 // (both sides carry float32 on the wire). A missing peer fails the test,
 // never skips it: CI installs it.
+#include <arpa/inet.h>
 #include <gtest/gtest.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <sys/time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -19,6 +25,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "support/run_process.hpp"
@@ -618,6 +625,155 @@ TEST_F(PeerInterop, NodeMavlinkReportsACorruptFrame) {
   parser.feed(bytes.data(), bytes.size(), [](const Frame&) {});
   EXPECT_EQ(parser.stats().bad_crc, 1U);
   EXPECT_EQ(parser.stats().frames, 2U);
+}
+
+// autopilot.mjs, the peer that plays PX4 SITL for the vehicle-link tests,
+// against our codec on loopback UDP: it hears our heartbeat, setpoints and
+// OBSTACLE_DISTANCE with no CRC error and the values we sent; we hear its
+// heartbeat and telemetry, it switches to OFFBOARD and flies the velocity.
+TEST_F(PeerInterop, AutopilotPeerFliesOurSetpointsOverUdp) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local), 0);
+  socklen_t len = sizeof local;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len), 0);
+  timeval tv{0, 20000};
+  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv), 0);
+
+  testing::ProcessResult peer;
+  std::thread child([&] {
+    peer = run_peer("autopilot.mjs", "--connect 127.0.0.1:" + std::to_string(ntohs(local.sin_port)) +
+                                          " --seconds 4 --auto-offboard");
+  });
+
+  Encoder us(42, 197);
+  Parser parser;
+  sockaddr_in autopilot{};
+  bool heard = false;
+  int heartbeats = 0, positions = 0, setpoints_sent = 0, obstacles_sent = 0;
+  bool offboard_seen = false;
+  LocalPositionNed last_pos;
+  std::array<std::uint8_t, kMaxFrameLength> out{};
+  const auto send = [&](const auto& m) {
+    const std::size_t n = us.encode(m, out);
+    (void)::sendto(fd, out.data(), n, 0, reinterpret_cast<const sockaddr*>(&autopilot), sizeof autopilot);
+  };
+  SetPositionTargetLocalNed sp;
+  sp.type_mask = SetPositionTargetLocalNed::kVelocityYaw;
+  sp.vx = 1.0F;
+  sp.vy = -0.5F;
+  sp.yaw = 0.5F;
+  sp.target_system = 1;
+  sp.target_component = 1;
+  ObstacleDistance od;
+  od.distances.fill(ObstacleDistance::kUnknown);
+  for (std::size_t i = 20; i < 52; ++i) od.distances[i] = static_cast<std::uint16_t>(300 + i);
+  od.min_distance = 20;
+  od.max_distance = 2000;
+  od.increment_f = 2.5F;
+  od.angle_offset = -40.0F;
+  od.frame = mav::kFrameBodyFrd;
+  Heartbeat hb;
+  hb.type = mav::kTypeOnboardController;
+  hb.autopilot = mav::kAutopilotInvalid;
+
+  // The peer's clock starts when it binds, within a tick of its first
+  // datagram: timing from that datagram, not from our start, keeps a slow
+  // node start (a loaded machine) out of the result. It runs 4 s; we send
+  // for 1.8 s after hearing it and listen for 2 s.
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  const auto give_up = start + std::chrono::seconds(30);
+  Clock::time_point heard_at{};
+  Clock::time_point next_setpoint{}, next_heartbeat{};
+  const auto sending_until = [&] { return heard_at + std::chrono::milliseconds(1800); };
+  const auto listening_until = [&] { return heard ? heard_at + std::chrono::milliseconds(2000) : give_up; };
+  while (Clock::now() < listening_until()) {
+    std::array<std::uint8_t, 2048> buf{};
+    sockaddr_in from{};
+    socklen_t from_len = sizeof from;
+    const ssize_t n = ::recvfrom(fd, buf.data(), buf.size(), 0, reinterpret_cast<sockaddr*>(&from), &from_len);
+    if (n > 0) {
+      if (!heard) {
+        autopilot = from;
+        heard_at = next_setpoint = next_heartbeat = Clock::now();
+      }
+      heard = true;
+      parser.feed(buf.data(), static_cast<std::size_t>(n), [&](const Frame& f) {
+        if (f.is<Heartbeat>()) {
+          const auto h = f.as<Heartbeat>();
+          ++heartbeats;
+          EXPECT_EQ(h.type, mav::kTypeQuadrotor);
+          EXPECT_EQ(h.autopilot, mav::kAutopilotPx4);
+          EXPECT_TRUE(h.base_mode & mav::kModeFlagSafetyArmed);
+          if (h.custom_mode == mav::kPx4MainModeOffboard << mav::kPx4MainModeShift) offboard_seen = true;
+        } else if (f.is<LocalPositionNed>()) {
+          ++positions;
+          last_pos = f.as<LocalPositionNed>();
+        }
+      });
+    }
+    const auto now = Clock::now();
+    if (!heard || now >= sending_until()) continue;
+    if (now >= next_heartbeat) {
+      send(hb);
+      next_heartbeat += std::chrono::seconds(1);
+    }
+    if (now >= next_setpoint) {
+      sp.time_boot_ms = static_cast<std::uint32_t>(
+          std::chrono::duration_cast<std::chrono::milliseconds>(now - heard_at).count());
+      send(sp);
+      if (++setpoints_sent % 10 == 1) {
+        od.time_usec = static_cast<std::uint64_t>(sp.time_boot_ms) * 1000U;
+        send(od);
+        ++obstacles_sent;
+      }
+      next_setpoint += std::chrono::milliseconds(50);
+    }
+  }
+  child.join();
+  ::close(fd);
+
+  ASSERT_EQ(peer.exit_code, 0) << peer.err;
+  ASSERT_TRUE(heard) << "no datagram from autopilot.mjs\n" << peer.err;
+  EXPECT_EQ(parser.stats().bad_crc, 0U);
+  EXPECT_GE(heartbeats, 2);
+  EXPECT_GT(positions, 50);  // 50 Hz for > 2 s, loopback drops nothing
+  EXPECT_TRUE(offboard_seen) << "no OFFBOARD heartbeat after 0.5 s of setpoints";
+  // 1 m/s north, 0.5 m/s west from OFFBOARD (0.5 s after the first setpoint) to
+  // 0.5 s after the last: about 1.3 s.
+  EXPECT_GT(last_pos.x, 0.5F);
+  EXPECT_LT(last_pos.y, -0.25F);
+
+  const json summary = json::parse(peer.out);
+  EXPECT_EQ(summary["crc_errors"], 0);
+  EXPECT_EQ(summary["unknown"], 0);
+  EXPECT_EQ(summary["received"].value("84", 0), setpoints_sent);
+  EXPECT_EQ(summary["received"].value("330", 0), obstacles_sent);
+  EXPECT_GE(summary["received"].value("0", 0), 2);
+  const json& hbs = summary["heartbeats"]["distinct"];
+  ASSERT_EQ(hbs.size(), 1U) << hbs;
+  EXPECT_EQ(hbs[0]["sysid"], 42);
+  EXPECT_EQ(hbs[0]["type"], mav::kTypeOnboardController);
+  EXPECT_EQ(hbs[0]["autopilot"], mav::kAutopilotInvalid);
+  const json& first = summary["setpoints"]["samples"].at(0);
+  EXPECT_EQ(first["type_mask"], SetPositionTargetLocalNed::kVelocityYaw);
+  EXPECT_EQ(first["frame"], mav::kFrameLocalNed);
+  EXPECT_EQ(json_float(first["vx"]), 1.0F);
+  EXPECT_EQ(json_float(first["vy"]), -0.5F);
+  EXPECT_EQ(json_float(first["yaw"]), 0.5F);
+  const json& obstacle = summary["obstacle_distance"]["last"];
+  ASSERT_TRUE(obstacle.is_object()) << summary["obstacle_distance"];
+  EXPECT_EQ(json_float(obstacle["increment_f"]), 2.5F);
+  EXPECT_EQ(json_float(obstacle["angle_offset"]), -40.0F);
+  EXPECT_EQ(obstacle["frame"], mav::kFrameBodyFrd);
+  EXPECT_EQ(obstacle["min_distance"], 20);
+  EXPECT_EQ(obstacle["max_distance"], 2000);
+  expect_same(obstacle["distances"], u16(od.distances), "obstacle distances");
+  EXPECT_EQ(summary["mode"]["changes"].at(0)["custom_mode"], mav::kPx4MainModeOffboard << mav::kPx4MainModeShift);
 }
 
 }  // namespace
