@@ -35,8 +35,9 @@ inline constexpr std::uint8_t kIncompatSigned = 0x01;
 [[nodiscard]] std::uint16_t crc16_mcrf4xx(const std::uint8_t* data, std::size_t n,
                                           std::uint16_t crc = 0xFFFF) noexcept;
 
-// One received frame, payload zero-filled up to the message's max_length
-// (or to kMaxPayloadLength for an id this codec does not know).
+// One received frame, payload zero-filled past payload_length to all of
+// kMaxPayloadLength (so past the message's max_length too). Only frames of
+// ids this codec knows are delivered.
 struct Frame {
   std::uint8_t incompat_flags = 0;
   std::uint8_t compat_flags = 0;
