@@ -100,3 +100,7 @@ tgboa_add_test(mavlink_peer_test SOURCES mavlink/peer_interop_test.cpp
 # `tgboa sitl`'s simulated autopilot (src/sitl): modes, setpoints, commands, telemetry rates, NED at the edge.
 tgboa_add_test(sitl_autopilot_test SOURCES sitl/autopilot_test.cpp LIBS tgboa_sitl_autopilot tgboa_alloc_counter
                LABELS unit)
+# The MAVLink vehicle (src/autopilot): frame conversions, pose history, plans into setpoints, obstacle cells,
+# and the vehicle itself against an autopilot on loopback.
+tgboa_add_test(autopilot_test SOURCES autopilot/frames_test.cpp autopilot/plan_follower_test.cpp
+               autopilot/mavlink_vehicle_test.cpp LIBS tgboa_autopilot LABELS unit)

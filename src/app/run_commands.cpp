@@ -1,5 +1,6 @@
 // The real-time pipeline commands:
-//   tgboa live --rtp PORT [--codec h264|jpeg] [--bind ADDR] [--duration S] ...
+//   tgboa live --rtp PORT [--codec h264|jpeg] [--bind ADDR] [--duration S]
+//              [--mavlink URL [--goal N,E,D] [--mavlink-engage]] ...
 //   tgboa replay FILE [--realtime|--fast] [--loop N] ...
 //   tgboa send --port P [--host H] [--codec ...] [--fps N] [--frames N] [--scene layouts|moving]
 // Wiring only: profile -> PipelineConfig, source, signals, summary.
@@ -19,6 +20,8 @@
 #include "commands.hpp"
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
+#include "tgboa/autopilot/frames.hpp"
+#include "tgboa/autopilot/mavlink_vehicle.hpp"
 #include "tgboa/core/clock.hpp"
 #include "tgboa/core/pacer.hpp"
 #include "tgboa/core/printable.hpp"
@@ -80,12 +83,12 @@ pipeline::PipelineConfig make_config(const Profile& p, const RunOutputs& o, bool
 }
 
 int run_and_report(const pipeline::PipelineConfig& config, pipeline::FrameSource& source, const RunOutputs& o,
-                   double duration_s) {
+                   double duration_s, pipeline::Vehicle* vehicle = nullptr) {
   pipeline::RunResult result;
   {
     StopSignals signals([&source] { source.stop(); }, duration_s);
     try {
-      result = pipeline::run_pipeline(config, source);
+      result = pipeline::run_pipeline(config, pipeline::PipelineParts{source, vehicle, {}});
     } catch (const std::runtime_error& e) {
       throw UsageError(e.what());  // an output that cannot be opened: nothing started
     }
@@ -126,6 +129,9 @@ void add_live_command(CLI::App& app, CommandRegistry& registry) {
     std::string codec;
     std::string bind;
     double duration_s = 0.0;
+    std::string mavlink;
+    std::vector<double> goal_ned_m;
+    bool engage = false;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("live", "Fly the pipeline on a live RTP stream (H.264 or JPEG over UDP)");
@@ -135,18 +141,52 @@ void add_live_command(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--bind", opt->bind, "Address to bind (overrides ingest.bind_address)");
   sub->add_option("--duration", opt->duration_s, "Stop after this many seconds (default: until SIGINT/SIGTERM)")
       ->check(CLI::PositiveNumber);
+  auto* mavlink_opt = sub->add_option("--mavlink", opt->mavlink,
+                                  "Drive a real autopilot: udpin://ADDR:PORT, udpout://HOST:PORT or "
+                                  "serial:///dev/ttyX:BAUD (default: the simulated vehicle)");
+  sub->add_option("--goal", opt->goal_ned_m, "Fly to this point of the autopilot's local frame, N,E,D in metres")
+      ->delimiter(',')
+      ->expected(3)
+      ->needs(mavlink_opt);
+  sub->add_flag("--mavlink-engage", opt->engage,
+                "Arm and switch to OFFBOARD/GUIDED by itself (default: the pilot does; sets mavlink.engage)")
+      ->needs(mavlink_opt);
   add_output_options(sub, opt->out);
   registry.add(sub, [opt] {
     StopSignals::block();
     Profile profile = load_profile(opt->out.config);
+    if (opt->engage) profile.mavlink.engage = true;
     if (opt->codec == "jpeg") profile.ingest.codec = ingest::Codec::kJpeg;
     if (opt->codec == "h264") profile.ingest.codec = ingest::Codec::kH264;
     if (!opt->bind.empty()) profile.ingest.bind_address = opt->bind;
     profile.validate();
     for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
+    pipeline::PipelineConfig config = make_config(profile, opt->out, false);
+    std::unique_ptr<autopilot::MavlinkVehicle> vehicle;
+    if (!opt->mavlink.empty()) {
+      for (const double g : opt->goal_ned_m) {
+        if (!std::isfinite(g)) throw UsageError("--goal: N,E,D must be finite numbers");
+      }
+      if (opt->goal_ned_m.size() == 3) {
+        config.has_goal = true;
+        config.goal_world_m =
+            autopilot::ned_to_flu({opt->goal_ned_m[0], opt->goal_ned_m[1], opt->goal_ned_m[2]});
+      }
+      // Opened before the video, so a bad URL or a busy port is the only line printed.
+      std::unique_ptr<mavlink::Link> link;
+      try {
+        link = mavlink::open_link(opt->mavlink);
+      } catch (const std::exception& e) {
+        throw UsageError(std::string("--mavlink: ") + e.what());
+      }
+      vehicle = std::make_unique<autopilot::MavlinkVehicle>(std::move(link), opt->mavlink, profile.mavlink, config);
+    }
     sources::VideoFrameSource source(ingest::VideoSource::open_rtp(opt->port, profile.ingest), true, 1);
-    if (!opt->out.quiet) std::fprintf(stderr, "tgboa: receiving %s\n", source.describe().c_str());
-    return run_and_report(make_config(profile, opt->out, false), source, opt->out, opt->duration_s);
+    if (!opt->out.quiet) {
+      std::fprintf(stderr, "tgboa: receiving %s\n", source.describe().c_str());
+      if (vehicle) std::fprintf(stderr, "tgboa: vehicle %s\n", vehicle->describe().c_str());
+    }
+    return run_and_report(config, source, opt->out, opt->duration_s, vehicle.get());
   });
 }
 

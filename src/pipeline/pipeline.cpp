@@ -244,6 +244,15 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     msg.restart = d.restart;
     msg.escape = d.escape;
     msg.plan = d.plan;
+    msg.arrival_ns = slot.t.arrival_ns;
+    msg.has_capture_time = slot.has_capture_time;
+    msg.capture_unix_ns = slot.capture_unix_ns;
+    msg.width_px = w;
+    msg.height_px = h;
+    msg.region_count = slot.occupancy.region_count;
+    for (int i = 0; i < msg.region_count; ++i) {
+      if (slot.occupancy.is_free(i)) msg.free_bits[static_cast<std::size_t>(i / 64)] |= std::uint64_t{1} << (i % 64);
+    }
     s.mailbox.push(msg, s.keep_waiting());
     slot.t.planned_ns = core::monotonic_ns();
     s.frames_planned.fetch_add(1, std::memory_order_relaxed);
@@ -256,9 +265,7 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
     r.threshold = slot.threshold;
     r.objects = slot.occupancy.kept_objects;
     r.region_count = slot.occupancy.region_count;
-    for (int i = 0; i < r.region_count; ++i) {
-      if (slot.occupancy.is_free(i)) r.free_bits[static_cast<std::size_t>(i / 64)] |= std::uint64_t{1} << (i % 64);
-    }
+    r.free_bits = msg.free_bits;
     r.selected = d.selected_region;
     r.flown = d.flown_region;
     r.switched = d.switched;
@@ -337,12 +344,13 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
   vision::RegionCorrelator correlator(config.vision);
   correlator.reserve(config.pipeline.max_width_px, config.pipeline.max_height_px);
 
-  telemetry.start([&s, &source] {
+  telemetry.start([&s, &source, &vehicle] {
     const SourceStats st = source.stats();
     const std::string note = source.progress_note();
+    const std::string vehicle_note = vehicle.progress_note();
     return "dropped " + std::to_string(s.dropped_no_slot.load()) + "  decoder errors " +
            std::to_string(st.decoder_errors) + "  lost packets " + std::to_string(st.packets_lost) +
-           (note.empty() ? "" : "  " + note);
+           (note.empty() ? "" : "  " + note) + (vehicle_note.empty() ? "" : "  " + vehicle_note);
   });
   const std::int64_t t0 = core::monotonic_ns();
   const double cpu0 = core::process_cpu_s();

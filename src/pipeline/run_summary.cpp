@@ -77,6 +77,42 @@ nlohmann::json summary_json(const RunResult& r) {
     j["control"]["mlockall"] = c.memory_locked;
     if (!c.scheduling_note.empty()) j["control"]["scheduling_note"] = c.scheduling_note;
   }
+  if (c.link.present) {
+    const VehicleLinkReport& l = c.link;
+    j["vehicle_link"] = {
+        {"url", l.url},
+        {"state", l.final_state},
+        {"autopilot", l.autopilot},
+        {"autopilot_mode", l.final_autopilot_mode},
+        {"sent", {{"heartbeats", l.heartbeats_sent},
+                  {"setpoints", l.setpoints_sent},
+                  {"hold_setpoints", l.hold_setpoints_sent},
+                  {"obstacle_distance", l.obstacle_messages_sent},
+                  {"commands", l.commands_sent},
+                  {"send_errors", l.send_errors}}},
+        {"received", {{"heartbeats", l.heartbeats_received},
+                      {"states", l.states_received},
+                      {"command_acks", l.command_acks},
+                      {"foreign_frames", l.foreign_frames},
+                      {"ignored_frames", l.ignored_frames}}},
+        {"parser", {{"bytes", l.rx_bytes},
+                    {"frames", l.rx_frames},
+                    {"garbage_bytes", l.rx_garbage_bytes},
+                    {"bad_crc", l.rx_bad_crc},
+                    {"unknown_id", l.rx_unknown_id},
+                    {"truncated", l.rx_truncated},
+                    {"v1_frames", l.rx_v1_frames},
+                    {"signed_dropped", l.rx_signed_dropped},
+                    {"bad_signature", l.rx_bad_signature},
+                    {"unknown_incompat", l.rx_unknown_incompat},
+                    {"sequence_gaps", l.rx_sequence_gaps}}},
+        {"failsafe", {{"link_losses", l.link_losses},
+                      {"max_state_gap_s", l.max_state_gap_s},
+                      {"plans_while_lost", l.plans_while_lost},
+                      {"plans_not_engaged", l.plans_not_engaged},
+                      {"capture_pose_clamped", l.capture_pose_clamped}}},
+        {"arrival_to_setpoint_us", histogram_json(l.arrival_to_setpoint)}};
+  }
   json events = json::array();
   for (const auto& e : t.events) {
     events.push_back({{"t_s", e.t_s}, {"kind", to_string(e.kind)}, {"seq", e.seq}, {"region", e.region},
@@ -126,7 +162,7 @@ std::string summary_text(const RunResult& r) {
                    c.steps, c.wake_lateness.percentile_us(0.5), c.wake_lateness.percentile_us(0.99),
                    c.wake_lateness.max_us(), c.overruns, c.realtime_scheduling ? ", SCHED_FIFO" : "",
                    c.scheduling_note.empty() ? "" : " (" + c.scheduling_note + ")");
-  } else {
+  } else if (!c.link.present) {  // a real autopilot: no simulated control steps to report
     fmt::format_to(out, "control: {} steps ({:.2f} s simulated)\n", c.steps, c.simulated_s);
   }
   const auto p = c.final_state.position_m();
@@ -137,6 +173,29 @@ std::string summary_text(const RunResult& r) {
   if (c.stale_periods > 0 || c.failsafe_activations > 0 || c.escapes > 0) {
     fmt::format_to(out, "safety: {} stale periods (held), {} failsafe activations{}, {} escape climbs\n",
                    c.stale_periods, c.failsafe_activations, c.landed_by_failsafe ? " (landed)" : "", c.escapes);
+  }
+  if (c.link.present) {
+    const VehicleLinkReport& l = c.link;
+    fmt::format_to(out, "vehicle_link: {} ({}), autopilot {} in {}; sent {} setpoints ({} hold), {} obstacle, {} heartbeats; "
+                   "received {} states, {} heartbeats; {} losses, longest silence {:.2f} s\n",
+                   l.final_state, l.url, l.autopilot.empty() ? "never heard" : l.autopilot,
+                   l.final_autopilot_mode.empty() ? "-" : l.final_autopilot_mode, l.setpoints_sent,
+                   l.hold_setpoints_sent, l.obstacle_messages_sent, l.heartbeats_sent, l.states_received,
+                   l.heartbeats_received, l.link_losses, l.max_state_gap_s);
+    if (l.arrival_to_setpoint.count() > 0) {
+      fmt::format_to(out, "  arrival>setpoint p50 {:.1f} us p99 {:.1f} us max {:.1f} us ({} plans)\n",
+                     l.arrival_to_setpoint.percentile_us(0.5), l.arrival_to_setpoint.percentile_us(0.99),
+                     l.arrival_to_setpoint.max_us(), l.arrival_to_setpoint.count());
+    }
+    const std::uint64_t bad = l.rx_bad_crc + l.rx_unknown_id + l.rx_truncated + l.rx_v1_frames + l.rx_signed_dropped +
+                              l.rx_bad_signature + l.rx_unknown_incompat;
+    if (bad > 0 || l.rx_garbage_bytes > 0 || l.foreign_frames > 0) {
+      fmt::format_to(out, "  link input dropped: {} bad crc, {} unknown id, {} truncated, {} v1, {} signed, {} bad "
+                     "signature, {} unknown flags, {} garbage bytes, {} foreign frames, {} sequence gaps\n",
+                     l.rx_bad_crc, l.rx_unknown_id, l.rx_truncated, l.rx_v1_frames, l.rx_signed_dropped,
+                     l.rx_bad_signature, l.rx_unknown_incompat, l.rx_garbage_bytes, l.foreign_frames,
+                     l.rx_sequence_gaps);
+    }
   }
   if (t.records_dropped > 0 || t.write_errors > 0) {
     fmt::format_to(out, "telemetry: {} records dropped, {} write errors {}\n", t.records_dropped, t.write_errors,

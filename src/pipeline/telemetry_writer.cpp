@@ -32,6 +32,10 @@ const char* to_string(EventRecord::Kind kind) noexcept {
     case EventRecord::Kind::kDiverged: return "diverged";
     case EventRecord::Kind::kEscape: return "escape";
     case EventRecord::Kind::kFailsafe: return "failsafe";
+    case EventRecord::Kind::kLinkLost: return "vehicle_link_lost";
+    case EventRecord::Kind::kLinkOk: return "vehicle_link_ok";
+    case EventRecord::Kind::kEngaged: return "engaged";
+    case EventRecord::Kind::kDisengaged: return "disengaged";
   }
   return "unknown";
 }
@@ -192,11 +196,32 @@ void TelemetryWriter::handle(const EventRecord& r) {
   // Replans and holds are already visible per frame (`flown`, `switched`).
   const bool link_event = r.kind == EventRecord::Kind::kStale || r.kind == EventRecord::Kind::kResumed ||
                           r.kind == EventRecord::Kind::kFailsafe || r.kind == EventRecord::Kind::kEscape ||
-                          r.kind == EventRecord::Kind::kDiverged;
+                          r.kind == EventRecord::Kind::kDiverged || r.kind == EventRecord::Kind::kLinkLost ||
+                          r.kind == EventRecord::Kind::kLinkOk || r.kind == EventRecord::Kind::kEngaged ||
+                          r.kind == EventRecord::Kind::kDisengaged;
   if (jsonl_ == nullptr || !link_event) return;
   line_.clear();
   fmt::format_to(std::back_inserter(line_), R"({{"event":"{}","t_s":{:.3f},"seq":{},"region":{},"p_m":[{:.4f},{:.4f},{:.4f}]}})"
                  "\n", to_string(r.kind), r.t_s, r.seq, r.region, r.p_m[0], r.p_m[1], r.p_m[2]);
+  write(jsonl_, line_.data(), line_.size());
+}
+
+void TelemetryWriter::handle(const SetpointRecord& r) {
+  ++agg_.setpoint_records;
+  if (jsonl_ == nullptr) return;
+  line_.clear();
+  auto out = std::back_inserter(line_);
+  fmt::format_to(out, R"({{"setpoint":{{"t_s":{:.4f},"plan_seq":)", r.t_s);
+  if (r.has_plan) {
+    fmt::format_to(out, "{}", r.plan_seq);
+  } else {
+    fmt::format_to(out, "null");
+  }
+  fmt::format_to(out,
+                 R"(,"fresh":{},"hold":{},"type_mask":{},"p_ned_m":[{:.3f},{:.3f},{:.3f}],"v_ned_m_s":[{:.3f},{:.3f},{:.3f}],"yaw_rad":{:.4f},"region":{},"mode":"{}"}}}})"
+                 "\n",
+                 r.fresh_plan, r.hold, r.type_mask, r.p_ned_m[0], r.p_ned_m[1], r.p_ned_m[2], r.v_ned_m_s[0],
+                 r.v_ned_m_s[1], r.v_ned_m_s[2], r.yaw_rad, r.region, to_string(r.mode));
   write(jsonl_, line_.data(), line_.size());
 }
 

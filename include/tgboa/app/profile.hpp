@@ -5,6 +5,7 @@
 
 #include <string>
 
+#include "tgboa/autopilot/mavlink_params.hpp"
 #include "tgboa/control/controller_params.hpp"
 #include "tgboa/demo/demo_params.hpp"
 #include "tgboa/dynamics/simulation_params.hpp"
@@ -33,6 +34,7 @@ struct Profile {
   world::WorldGenParams world;
   world::RenderParams render;
   demo::DemoParams demo;
+  autopilot::MavlinkParams mavlink;
 
   template <class V>
   void visit(V& v) {
@@ -48,6 +50,7 @@ struct Profile {
     v.section("world", world, "`tgboa demo`: the seeded random worlds between start f_A and goal f_B (docs/world.md).");
     v.section("render", render, "`tgboa demo`: the world camera (level gimbal, looking along body x; docs/world.md).");
     v.section("demo", demo, "`tgboa demo`: the closed-loop flight (vehicle size, goal, time limit; docs/demo.md).");
+    v.section("mavlink", mavlink, "`tgboa live --mavlink`: the link to a real autopilot (setpoints, obstacles, failsafes; docs/mavlink.md).");
   }
   void validate() const {
     camera.validate();
@@ -62,6 +65,7 @@ struct Profile {
     world.validate();
     render.validate();
     demo.validate();
+    mavlink.validate();
   }
 };
 

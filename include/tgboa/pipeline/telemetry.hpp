@@ -45,7 +45,12 @@ using ControlRecord = flight::ControlCsvRow;
 
 // Discrete controller events (replans, stale, resumed), for the summary.
 struct EventRecord {
-  enum class Kind : std::uint8_t { kReplan, kHold, kStale, kResumed, kDiverged, kEscape, kFailsafe } kind = Kind::kReplan;
+  // kLinkLost / kLinkOk: the vehicle state from a real autopilot stopped /
+  // came back; kEngaged / kDisengaged: the autopilot entered / left the mode
+  // in which it follows tgboa's setpoints (OFFBOARD, GUIDED).
+  enum class Kind : std::uint8_t {
+    kReplan, kHold, kStale, kResumed, kDiverged, kEscape, kFailsafe, kLinkLost, kLinkOk, kEngaged, kDisengaged
+  } kind = Kind::kReplan;
   double t_s = 0.0;
   std::uint64_t seq = 0;
   int region = 0;
@@ -53,6 +58,21 @@ struct EventRecord {
 };
 [[nodiscard]] const char* to_string(EventRecord::Kind kind) noexcept;
 
-using TelemetryRecord = std::variant<FrameRecord, ControlRecord, EventRecord>;
+// One per setpoint a vehicle link sent to a real autopilot (local NED, as on
+// the wire), with the frame whose plan made it; written by the vehicle's thread.
+struct SetpointRecord {
+  double t_s = 0.0;             // since the vehicle started flying
+  bool has_plan = false;
+  std::uint64_t plan_seq = 0;   // the frame whose plan this setpoint follows
+  bool fresh_plan = false;      // sent because that plan just arrived (else the periodic stream)
+  bool hold = false;            // a position hold, not the plan's motion
+  std::uint16_t type_mask = 0;
+  std::array<float, 3> p_ned_m{};
+  std::array<float, 3> v_ned_m_s{};
+  float yaw_rad = 0.0f;
+  int region = 0;
+  FlightMode mode = FlightMode::kWaiting;
+};
+using TelemetryRecord = std::variant<FrameRecord, ControlRecord, EventRecord, SetpointRecord>;
 
 }  // namespace tgboa::pipeline

@@ -36,6 +36,7 @@ struct TelemetryAggregates {
   core::LatencyHistogram ingest, binarize, label, correlate, plan, total, capture_to_plan;
   std::uint64_t frames = 0;
   std::uint64_t control_records = 0;
+  std::uint64_t setpoint_records = 0;  // SetpointRecord values seen (a vehicle link to a real autopilot)
   std::uint64_t records_dropped = 0;  // queue full at a producer
   std::uint64_t write_errors = 0;     // a failed write (disk full, ...): counted, the run goes on
   std::string write_error_message;
@@ -90,6 +91,7 @@ class TelemetryWriter {
   void handle(const FrameRecord& r);
   void handle(const ControlRecord& r);
   void handle(const EventRecord& r);
+  void handle(const SetpointRecord& r);
   void write(std::FILE* f, const char* data, std::size_t size);
   void progress_line();
 

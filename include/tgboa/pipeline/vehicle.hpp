@@ -28,6 +28,38 @@
 
 namespace tgboa::pipeline {
 
+// What a vehicle that talks to a real autopilot reports of its link (the
+// summary's "vehicle_link" section); absent for the simulated vehicle.
+struct VehicleLinkReport {
+  bool present = false;
+  std::string url;
+  std::string autopilot;       // "PX4", "ArduPilot", ... from its HEARTBEAT; "" when never heard
+  std::string final_state;     // "never" (no state received), "ok", "lost"
+  std::string final_autopilot_mode;  // e.g. "OFFBOARD", "POSCTL", "GUIDED"
+  std::uint64_t heartbeats_sent = 0;
+  std::uint64_t setpoints_sent = 0;
+  std::uint64_t hold_setpoints_sent = 0;   // of setpoints_sent: position hold (not engaged, stale, lost)
+  std::uint64_t obstacle_messages_sent = 0;
+  std::uint64_t commands_sent = 0;         // arm / mode (only with mavlink.engage)
+  std::uint64_t command_acks = 0;
+  std::uint64_t send_errors = 0;
+  std::uint64_t heartbeats_received = 0;
+  std::uint64_t states_received = 0;       // LOCAL_POSITION_NED, ATTITUDE, ODOMETRY accepted
+  std::uint64_t foreign_frames = 0;        // from a system/component that is not the autopilot
+  std::uint64_t ignored_frames = 0;        // from the autopilot, of a kind or frame tgboa does not use
+  std::uint64_t link_losses = 0;           // times vehicle state stopped for link_timeout_s
+  double max_state_gap_s = 0.0;            // longest silence of the vehicle state once it started
+  std::uint64_t plans_while_lost = 0;      // plans not flown: no vehicle state
+  std::uint64_t plans_not_engaged = 0;     // plans not flown: autopilot not in OFFBOARD/GUIDED
+  std::uint64_t capture_pose_clamped = 0;  // capture time outside the pose history: nearest pose used
+  // Parser counters of the link (codec.hpp ParserStats).
+  std::uint64_t rx_bytes = 0, rx_frames = 0, rx_garbage_bytes = 0, rx_bad_crc = 0, rx_unknown_id = 0,
+                rx_truncated = 0, rx_v1_frames = 0, rx_signed_dropped = 0, rx_bad_signature = 0,
+                rx_unknown_incompat = 0, rx_sequence_gaps = 0;
+  // Frame arrival (CLOCK_MONOTONIC at the decoder) -> its plan's setpoint handed to the link.
+  core::LatencyHistogram arrival_to_setpoint;
+};
+
 // What a vehicle reports of a run (the summary's "control" section).
 struct ControlStats {
   core::LatencyHistogram wake_lateness;  // live only
@@ -50,6 +82,7 @@ struct ControlStats {
   std::string final_mode;
   int final_region = 0;
   bool diverged = false;
+  VehicleLinkReport link;
 };
 
 // The plan -> vehicle edge as the vehicle sees it: the mailbox and the
@@ -76,6 +109,20 @@ class PlanInbox {
       ++received_;
     }
     return fresh;
+  }
+
+  // Live, event-driven: waits up to timeout for a plan, then takes every
+  // plan queued behind it and keeps the newest (the others are counted as
+  // superseded). False on timeout, at the end of the stream or once aborted.
+  template <class Rep, class Period>
+  bool wait_newest(PlanMessage& newest, std::chrono::duration<Rep, Period> timeout) noexcept {
+    if (!next(newest, timeout)) return false;
+    PlanMessage later;
+    if (take_newest(later)) {
+      ++superseded_;  // the one next() took; take_newest counted the rest
+      newest = later;
+    }
+    return true;
   }
 
   // Lock-step: the next plan in frame order, waiting up to timeout. False on
@@ -122,6 +169,9 @@ class Vehicle {
   // Main thread, after fly() returned (or when it never ran).
   virtual void report(ControlStats& stats) const = 0;
   [[nodiscard]] virtual std::string describe() const = 0;
+  // The telemetry writer's thread, once per progress line: a short status
+  // ("vehicle_link ok OFFBOARD"); "" for none. Must be thread-safe.
+  [[nodiscard]] virtual std::string progress_note() const { return {}; }
 
   // Any thread: the feedback edge.
   [[nodiscard]] VehicleFeedback& feedback() noexcept { return feedback_; }

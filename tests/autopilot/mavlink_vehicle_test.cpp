@@ -1,0 +1,328 @@
+// The MAVLink vehicle against an autopilot played by the test over real UDP
+// on 127.0.0.1: setpoints stream from the start, hold until the autopilot is
+// in OFFBOARD, fly the plan once it is, place the plan at the frame's
+// capture pose (a turning vehicle), report what the camera blocks, fall back
+// to holds when the vehicle state stops, and ignore frames that are not the
+// autopilot's. Every wait is bounded.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <mutex>
+#include <random>
+#include <thread>
+#include <vector>
+
+#include "tgboa/autopilot/mavlink_vehicle.hpp"
+#include "tgboa/core/clock.hpp"
+#include "tgboa/mavlink/codec.hpp"
+#include "tgboa/mavlink/link.hpp"
+
+namespace tgboa::autopilot {
+namespace {
+
+using namespace std::chrono_literals;
+namespace mav = mavlink::mav;
+
+// The autopilot side: our codec over a udpin link, its own threads.
+class TestAutopilot {
+ public:
+  TestAutopilot() {
+    for (int attempt = 0; attempt < 50 && !link_; ++attempt) {
+      port_ = 20000 + static_cast<int>((::getpid() * 7 + attempt * 131) % 30000);
+      try {
+        link_ = mavlink::open_link("udpin://127.0.0.1:" + std::to_string(port_));
+      } catch (const std::runtime_error&) {
+      }
+    }
+    if (!link_) throw std::runtime_error("no free UDP port");
+    rx_ = std::thread([this] {
+      std::array<std::uint8_t, 4096> buf{};
+      while (!stop_.load()) {
+        const std::size_t n = link_->receive(buf.data(), buf.size(), 20ms);
+        std::lock_guard lock(mutex_);
+        parser_.feed(buf.data(), n, [&](const mavlink::Frame& f) {
+          if (f.is<mavlink::SetPositionTargetLocalNed>()) setpoints_.push_back(f.as<mavlink::SetPositionTargetLocalNed>());
+          if (f.is<mavlink::ObstacleDistance>()) obstacles_.push_back(f.as<mavlink::ObstacleDistance>());
+          if (f.is<mavlink::Heartbeat>()) heartbeats_.push_back(f.as<mavlink::Heartbeat>());
+        });
+      }
+    });
+  }
+  ~TestAutopilot() {
+    stop_.store(true);
+    streaming_.store(false);
+    link_->interrupt();
+    rx_.join();
+    if (tx_.joinable()) tx_.join();
+  }
+  [[nodiscard]] std::string url() const { return "udpout://127.0.0.1:" + std::to_string(port_); }
+
+  // Streams HEARTBEAT (10 Hz here, to notice mode changes fast), LOCAL_POSITION_NED and ATTITUDE at 50 Hz.
+  void start_streaming() {
+    streaming_.store(true);
+    tx_ = std::thread([this] {
+      int i = 0;
+      while (streaming_.load()) {
+        if (i++ % 5 == 0) {
+          mavlink::Heartbeat hb;
+          hb.type = mav::kTypeQuadrotor;
+          hb.autopilot = mav::kAutopilotPx4;
+          hb.base_mode = mav::kModeFlagCustomModeEnabled | mav::kModeFlagSafetyArmed;
+          hb.custom_mode = (offboard_.load() ? mav::kPx4MainModeOffboard : mav::kPx4MainModePosctl)
+                           << mav::kPx4MainModeShift;
+          send(hb);
+        }
+        mavlink::LocalPositionNed p;
+        p.x = 1.0f;
+        p.y = 2.0f;
+        p.z = -5.0f;
+        send(p);
+        mavlink::Attitude a;
+        a.yaw = yaw_ned_.load();
+        send(a);
+        std::this_thread::sleep_for(20ms);  // the autopilot's own rate, not a synchronisation
+      }
+    });
+  }
+  void stop_streaming() {
+    streaming_.store(false);
+    if (tx_.joinable()) tx_.join();
+  }
+  template <class M>
+  void send(const M& m, mavlink::Encoder* encoder = nullptr) {
+    std::array<std::uint8_t, mavlink::kMaxFrameLength> buf{};
+    const std::size_t n = (encoder != nullptr ? *encoder : encoder_).encode(m, buf);
+    std::lock_guard lock(tx_mutex_);
+    (void)link_->send(buf.data(), n);
+  }
+  void send_bytes(const std::vector<std::uint8_t>& bytes) {
+    std::lock_guard lock(tx_mutex_);
+    (void)link_->send(bytes.data(), bytes.size());
+  }
+
+  // Waits (bounded) until pred(setpoints) holds.
+  template <class Pred>
+  bool wait_for(Pred pred, std::chrono::milliseconds timeout = 3000ms) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < until) {
+      {
+        std::lock_guard lock(mutex_);
+        if (pred()) return true;
+      }
+      std::this_thread::sleep_for(5ms);
+    }
+    std::lock_guard lock(mutex_);
+    return pred();
+  }
+
+  std::atomic<bool> offboard_{false};
+  std::atomic<float> yaw_ned_{0.0f};
+  std::mutex mutex_;  // guards the received vectors and the parser
+  std::vector<mavlink::SetPositionTargetLocalNed> setpoints_;
+  std::vector<mavlink::ObstacleDistance> obstacles_;
+  std::vector<mavlink::Heartbeat> heartbeats_;
+  mavlink::Parser parser_;
+
+ private:
+  int port_ = 0;
+  std::unique_ptr<mavlink::Link> link_;
+  mavlink::Encoder encoder_{1, 1};
+  std::mutex tx_mutex_;
+  std::atomic<bool> stop_{false};
+  std::atomic<bool> streaming_{false};
+  std::thread rx_;
+  std::thread tx_;
+};
+
+// The vehicle flown by a thread from a mailbox the test fills.
+class FlyingVehicle {
+ public:
+  FlyingVehicle(const std::string& url, MavlinkParams params = {}) : mailbox_(64, core::FullPolicy::kDropNewest) {
+    config_.reference.cruise_speed_m_s = 2.0;
+    vehicle_ = std::make_unique<MavlinkVehicle>(mavlink::open_link(url), url, params, config_);
+    thread_ = std::thread([this] {
+      pipeline::PlanInbox inbox(mailbox_, abort_);
+      try {
+        vehicle_->fly(inbox, nullptr);
+      } catch (const std::exception& e) {
+        error_ = e.what();
+      }
+    });
+  }
+  ~FlyingVehicle() { stop(); }
+  void push(pipeline::PlanMessage m) {
+    m.arrival_ns = core::monotonic_ns();
+    m.width_px = 640;
+    m.height_px = 480;
+    m.region_count = 13;
+    m.free_bits[0] = (1u << 13) - 1;
+    m.seq = seq_++;
+    (void)mailbox_.push(m, [] { return false; });
+  }
+  void stop() {
+    abort_.store(true);
+    if (thread_.joinable()) thread_.join();
+  }
+  MavlinkVehicle& vehicle() { return *vehicle_; }
+  std::string error_;
+
+ private:
+  pipeline::PipelineConfig config_;
+  core::SpscRing<pipeline::PlanMessage> mailbox_;
+  std::atomic<bool> abort_{false};
+  std::unique_ptr<MavlinkVehicle> vehicle_;
+  std::thread thread_;
+  std::uint64_t seq_ = 0;
+};
+
+pipeline::PlanMessage ahead(double metres, bool restart = false) {
+  pipeline::PlanMessage m;
+  m.flown_region = 1;
+  m.restart = restart;
+  m.plan = plan::ReferencePlan::from_vector({metres, 0, 0}, 1, 5.0, 1);
+  return m;
+}
+
+TEST(MavlinkVehicle, StreamsFromTheStartHoldsUntilOffboardThenFliesAndHoldsWhenTheStateStops) {
+  TestAutopilot ap;
+  FlyingVehicle v(ap.url());
+  // Nothing heard yet: zero-velocity setpoints (a position would be made up), and our heartbeat.
+  ASSERT_TRUE(ap.wait_for([&] { return ap.setpoints_.size() >= 3 && !ap.heartbeats_.empty(); }));
+  {
+    std::lock_guard lock(ap.mutex_);
+    const auto& sp = ap.setpoints_.front();
+    EXPECT_EQ(sp.type_mask & 0x7, 0x7);  // position ignored
+    EXPECT_EQ(sp.vx, 0.0f);
+    EXPECT_EQ(sp.vy, 0.0f);
+    EXPECT_EQ(sp.vz, 0.0f);
+    EXPECT_EQ(sp.target_system, 1);
+    EXPECT_EQ(ap.heartbeats_.front().type, mav::kTypeOnboardController);
+    EXPECT_EQ(ap.heartbeats_.front().autopilot, mav::kAutopilotInvalid);
+  }
+  ap.start_streaming();
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().has_state; }));
+  v.push(ahead(10.0));
+  // POSCTL: the plan is not flown; position holds at the reported pose.
+  std::size_t mark = 0;
+  {
+    std::lock_guard lock(ap.mutex_);
+    mark = ap.setpoints_.size();
+  }
+  ASSERT_TRUE(ap.wait_for([&] {
+    return ap.setpoints_.size() > mark + 2 && ap.setpoints_.back().type_mask == 2552;
+  }));
+  {
+    std::lock_guard lock(ap.mutex_);
+    const auto& sp = ap.setpoints_.back();
+    EXPECT_NEAR(sp.x, 1.0f, 1e-4);
+    EXPECT_NEAR(sp.y, 2.0f, 1e-4);
+    EXPECT_NEAR(sp.z, -5.0f, 1e-4);
+  }
+  // The pilot switches to OFFBOARD: velocity north at the reference speed.
+  ap.offboard_.store(true);
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().engaged; }));
+  v.push(ahead(10.0));
+  ASSERT_TRUE(ap.wait_for([&] { return !ap.setpoints_.empty() && ap.setpoints_.back().type_mask == 2503; }));
+  {
+    std::lock_guard lock(ap.mutex_);
+    const auto& sp = ap.setpoints_.back();
+    EXPECT_NEAR(sp.vx, 2.0f, 1e-4);
+    EXPECT_NEAR(sp.vy, 0.0f, 1e-4);
+    EXPECT_NEAR(sp.vz, 0.0f, 1e-4);
+  }
+  // What the camera saw reaches the autopilot.
+  ASSERT_TRUE(ap.wait_for([&] { return !ap.obstacles_.empty(); }));
+  {
+    std::lock_guard lock(ap.mutex_);
+    EXPECT_EQ(ap.obstacles_.back().frame, mav::kFrameBodyFrd);
+    EXPECT_EQ(ap.obstacles_.back().distances[0], ap.obstacles_.back().max_distance + 1);
+  }
+  // The vehicle state stops: after link_timeout_s, holds at the last pose keep streaming.
+  ap.stop_streaming();
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().progress_note().find("LOST") != std::string::npos; }));
+  v.push(ahead(10.0));
+  {
+    std::lock_guard lock(ap.mutex_);
+    mark = ap.setpoints_.size();
+  }
+  ASSERT_TRUE(ap.wait_for([&] { return ap.setpoints_.size() > mark + 3; }));
+  {
+    std::lock_guard lock(ap.mutex_);
+    EXPECT_EQ(ap.setpoints_.back().type_mask, 2552);
+    EXPECT_NEAR(ap.setpoints_.back().x, 1.0f, 1e-4);
+  }
+  v.stop();
+  EXPECT_EQ(v.error_, "");
+  pipeline::ControlStats stats;
+  v.vehicle().report(stats);
+  EXPECT_TRUE(stats.link.present);
+  EXPECT_EQ(stats.link.final_state, "lost");
+  EXPECT_EQ(stats.link.autopilot, "PX4");
+  EXPECT_EQ(stats.link.link_losses, 1u);
+  EXPECT_GE(stats.link.plans_while_lost, 1u);
+  EXPECT_GE(stats.link.plans_not_engaged, 1u);
+  EXPECT_EQ(stats.link.arrival_to_setpoint.count(), 3u);
+  EXPECT_EQ(stats.plans_received, 3u);
+  EXPECT_EQ(stats.link.rx_bad_crc, 0u);
+}
+
+TEST(MavlinkVehicle, APlanIsPlacedAtItsFramesCapturePoseOnATurningVehicle) {
+  TestAutopilot ap;
+  ap.offboard_.store(true);
+  FlyingVehicle v(ap.url());
+  ap.start_streaming();  // facing north
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().engaged; }));
+  std::this_thread::sleep_for(200ms);  // a stretch of history facing north
+  const std::int64_t seen_north_unix_ns = core::realtime_ns() - 50'000'000;
+  ap.yaw_ned_.store(static_cast<float>(M_PI / 2));  // turns east
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().pose.yaw_rad() < -1.5; }));
+  std::this_thread::sleep_for(100ms);
+  // A frame captured while still facing north, planned now: north it is.
+  pipeline::PlanMessage m = ahead(10.0);
+  m.has_capture_time = true;
+  m.capture_unix_ns = seen_north_unix_ns;
+  v.push(m);
+  ASSERT_TRUE(ap.wait_for([&] { return !ap.setpoints_.empty() && ap.setpoints_.back().type_mask == 2503; }));
+  {
+    std::lock_guard lock(ap.mutex_);
+    EXPECT_NEAR(ap.setpoints_.back().vx, 2.0f, 0.05f);
+    EXPECT_NEAR(ap.setpoints_.back().vy, 0.0f, 0.05f);
+    EXPECT_NEAR(ap.setpoints_.back().yaw, 0.0f, 0.05f);
+  }
+  // A frame captured now (facing east): east.
+  v.push(ahead(10.0, true));
+  ASSERT_TRUE(ap.wait_for([&] { return !ap.setpoints_.empty() && ap.setpoints_.back().vy > 1.9f; }));
+  v.stop();
+  EXPECT_EQ(v.error_, "");
+}
+
+TEST(MavlinkVehicle, FramesNotFromTheAutopilotAndGarbageAreCountedAndIgnored) {
+  TestAutopilot ap;
+  FlyingVehicle v(ap.url());
+  ap.start_streaming();
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().has_state; }));
+  mavlink::Encoder stranger(42, 1);
+  std::mt19937 rng(7);
+  for (int i = 0; i < 50; ++i) {
+    mavlink::LocalPositionNed p;
+    p.x = 100.0f;  // would move the vehicle 100 m if believed
+    ap.send(p, &stranger);
+    std::vector<std::uint8_t> junk(64);
+    for (auto& b : junk) b = static_cast<std::uint8_t>(rng());
+    ap.send_bytes(junk);
+  }
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().has_state; }));
+  std::this_thread::sleep_for(100ms);
+  EXPECT_NEAR(v.vehicle().status().pose.p_world_m.x(), 1.0, 1e-6);
+  v.stop();
+  pipeline::ControlStats stats;
+  v.vehicle().report(stats);
+  EXPECT_GE(stats.link.foreign_frames, 25u);  // garbage that looks like a frame start can swallow some
+  EXPECT_GT(stats.link.rx_garbage_bytes + stats.link.rx_bad_crc, 0u);
+  EXPECT_EQ(stats.link.final_state, "ok");
+}
+
+}  // namespace
+}  // namespace tgboa::autopilot
