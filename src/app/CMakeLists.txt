@@ -16,6 +16,9 @@ target_link_libraries(tgboa_app_lib PUBLIC tgboa_pipeline tgboa_ingest tgboa_sce
 # `tgboa demo`: closed-loop flight through a simulated world (docs/demo.md; tools/plot_world.py).
 target_sources(tgboa_app_lib PRIVATE demo_command.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_demo tgboa_world)
+# `tgboa sitl`: the simulated drone as its own process, camera over RTP, MAVLink (docs/sitl.md).
+target_sources(tgboa_app_lib PRIVATE sitl_command.cpp)
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_sitl)
 
 add_executable(tgboa main.cpp)
 target_link_libraries(tgboa PRIVATE tgboa_app_lib)

@@ -3,3 +3,8 @@
 # its unit tests build without them.
 add_library(tgboa_sitl_autopilot STATIC autopilot.cpp autopilot_params.cpp)
 target_link_libraries(tgboa_sitl_autopilot PUBLIC tgboa_mavlink tgboa_flight tgboa_core tgboa_options)
+# The process around it: the physics, MAVLink receive and camera threads, the
+# flight's referee and the summary (sitl.json, the text `tgboa sitl` prints).
+add_library(tgboa_sitl STATIC sitl_runner.cpp)
+target_link_libraries(tgboa_sitl PUBLIC tgboa_sitl_autopilot tgboa_mavlink_link tgboa_demo tgboa_world tgboa_ingest
+                      nlohmann_json::nlohmann_json fmt::fmt)
