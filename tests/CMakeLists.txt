@@ -104,3 +104,7 @@ tgboa_add_test(sitl_autopilot_test SOURCES sitl/autopilot_test.cpp LIBS tgboa_si
 # and the vehicle itself against an autopilot on loopback.
 tgboa_add_test(autopilot_test SOURCES autopilot/frames_test.cpp autopilot/plan_follower_test.cpp
                autopilot/mavlink_vehicle_test.cpp LIBS tgboa_autopilot LABELS unit)
+# `tgboa sitl` as a process: this test is the ground station (MAVLink over udpout) and the video receiver (RTP).
+tgboa_add_test(sitl_process_test SOURCES sitl/sitl_process_test.cpp
+               LIBS tgboa_ingest tgboa_mavlink_link nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
+add_dependencies(sitl_process_test tgboa)
