@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -126,6 +127,7 @@ TEST(SitlProcess, FliesVelocitySetpointsOverMavlinkAndStreamsItsCameraOverRtp) {
   video.stop();
   video_thread.join();
 
+  std::printf("[ tgboa sitl ] %d frames decoded\n%s", frames_decoded.load(), child.out.c_str());
   ASSERT_EQ(child.exit_code, 0) << child.err;
   EXPECT_TRUE(video_status.ok) << video_status.message;
 
