@@ -1,8 +1,9 @@
 # The bench module: the harness of `tgboa bench` (tgboa_bench), the counting
 # allocator (tgboa_alloc_counter) and the allocation probe (tgboa_bench_allocs).
 add_library(tgboa_bench STATIC stock_chain.cpp stock_path.cpp recording.cpp pipeline_frame.cpp pipeline_runs.cpp
-                               udp_port.cpp alloc_probe.cpp control_step.cpp path_report.cpp bench_run.cpp)
-target_link_libraries(tgboa_bench PUBLIC tgboa_sources tgboa_pipeline tgboa_ingest tgboa_scene tgboa_flight tgboa_plan
+                               udp_port.cpp alloc_probe.cpp control_step.cpp path_report.cpp bench_run.cpp
+                               mavlink_responder.cpp)
+target_link_libraries(tgboa_bench PUBLIC tgboa_autopilot tgboa_sources tgboa_pipeline tgboa_ingest tgboa_scene tgboa_flight tgboa_plan
                                          tgboa_vision_cv nlohmann_json::nlohmann_json fmt::fmt ${OpenCV_LIBS})
 target_include_directories(tgboa_bench PUBLIC ${OpenCV_INCLUDE_DIRS})
 

@@ -11,7 +11,9 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "tgboa/autopilot/mavlink_vehicle.hpp"
 #include "tgboa/bench/alloc_probe.hpp"
+#include "tgboa/bench/mavlink_responder.hpp"
 #include "tgboa/bench/control_step.hpp"
 #include "tgboa/bench/path_report.hpp"
 #include "tgboa/bench/udp_port.hpp"
@@ -41,7 +43,8 @@ struct Measured {
   int port = 0;
   double load0[3] = {0, 0, 0};  // load average at the start (-1: unknown)
   double encode_s = 0.0;
-  PipelineRun fast, paced, live;
+  PipelineRun fast, paced, live, mavlink;
+  std::uint64_t mavlink_setpoints_received = 0;
   StockRun stock;
   json allocs;  // null: see alloc_note
   std::string alloc_note;
@@ -54,10 +57,26 @@ struct Figures {
   FreeSetCheck check_fast, check_paced;
   double vision_ratio_pipeline = 0, vision_ratio_thread = 0, e2e_ratio = 0, fps_ratio = 0, cpu_ratio = 0;
   double live_p99_us = 0;
+  double setpoint_p50_us = 0, setpoint_p99_us = 0, setpoint_max_us = 0;  // arrival -> setpoint on the wire
   json ours_new;  // operator new per frame of ours, or null
 };
 
-void step(int i, const std::string& what) { std::fprintf(stderr, "tgboa bench: [%d/7] %s\n", i, what.c_str()); }
+void step(int i, const std::string& what) { std::fprintf(stderr, "tgboa bench: [%d/8] %s\n", i, what.c_str()); }
+
+// The live RTP loopback again, with the vehicle a real MAVLink link to a
+// stand-in autopilot on 127.0.0.1 (udpout -> udpin), engaged in OFFBOARD.
+PipelineRun run_mavlink_loopback(const SceneSpec& spec, int rtp_port, const RunSetup& runs, const std::string& jsonl,
+                                 std::uint64_t& setpoints_received) {
+  const int mavlink_port = free_udp_port();
+  MavlinkResponder responder(mavlink_port);
+  const std::string url = "udpout://127.0.0.1:" + std::to_string(mavlink_port);
+  pipeline::PipelineConfig config = runs.config;
+  autopilot::MavlinkVehicle vehicle(mavlink::open_link(url), url, autopilot::MavlinkParams{}, config);
+  PipelineRun run = run_rtp_loopback("live_rtp_mavlink", spec, rtp_port, runs, jsonl, &vehicle);
+  responder.stop();
+  setpoints_received = responder.setpoints_received();
+  return run;
+}
 
 Measured measure(const BenchSettings& s, const std::filesystem::path& out) {
   const SceneSpec& spec = s.scene;
@@ -78,11 +97,14 @@ Measured measure(const BenchSettings& s, const std::filesystem::path& out) {
   step(4, fmt::format("live RTP loopback at {} fps on 127.0.0.1:{}", spec.fps, m.port));
   m.live =
       run_rtp_loopback("live_rtp", spec, m.port, s.runs, (out / "frames_live_rtp.jsonl").string());
-  step(5, "stock path (decode -> BGR -> OpenCV), one thread");
+  step(5, fmt::format("live RTP loopback with the MAVLink vehicle (setpoints to a stand-in autopilot on 127.0.0.1)"));
+  m.mavlink = run_mavlink_loopback(spec, m.port, s.runs, (out / "frames_live_rtp_mavlink.jsonl").string(),
+                                   m.mavlink_setpoints_received);
+  step(6, "stock path (decode -> BGR -> OpenCV), one thread");
   StockOptions sopt;
   sopt.expected_frames = spec.frames;
   m.stock = run_stock_path(video, s.stock, sopt);
-  step(6, "allocations per frame (tgboa_bench_allocs) and one control step");
+  step(7, "allocations per frame (tgboa_bench_allocs) and one control step");
   m.allocs = measure_allocations(
       {s.alloc_probe, video, std::min<std::uint64_t>(100, spec.frames / 4), s.config_path}, m.alloc_note);
   m.control_us = control_step_us(s.quick ? 20000 : 200000);
@@ -116,6 +138,10 @@ Figures figures(const Measured& m, const SceneSpec& spec) {
   f.fps_ratio = ours_fast.fps() / std::max(1e-9, stock_r.fps());
   f.cpu_ratio = stock_r.cpu_ms_per_frame() / std::max(1e-9, ours_fast.cpu_ms_per_frame());
   f.live_p99_us = ours_live.stage("total").p(0.99);
+  const core::LatencyHistogram& sp = m.mavlink.result.control.link.arrival_to_setpoint;
+  f.setpoint_p50_us = sp.percentile_us(0.5);
+  f.setpoint_p99_us = sp.percentile_us(0.99);
+  f.setpoint_max_us = sp.max_us();
   f.ours_new = m.allocs.is_null() ? json(nullptr) : m.allocs["pipeline"]["operator_new_per_frame"];
 
   return f;
@@ -154,6 +180,10 @@ void print_table(std::ostream& os, const BenchSettings& s, const Measured& m, co
   os << fmt::format("targets\n");
   os << fmt::format("  live RTP end to end p99 (arrival -> plan)    {:>10} us   (target <= 1000 us; paper {:.0f}-{:.0f} ms)\n",
                     fmt_us(f.live_p99_us), kPaperLowMs, kPaperHighMs);
+  os << fmt::format("  live RTP + MAVLink p99 (arrival -> setpoint on the wire) {:>7} us   (target <= 2000 us; p50 {} us, "
+                    "max {} us, {} setpoints sent, {} received by the stand-in autopilot)\n",
+                    fmt_us(f.setpoint_p99_us), fmt_us(f.setpoint_p50_us), fmt_us(f.setpoint_max_us),
+                    m.mavlink.result.control.link.setpoints_sent, m.mavlink_setpoints_received);
   os << fmt::format("  fast replay                                  {:>10.0f} f/s  (target >= 1500)\n", f.paths[0].fps());
   os << fmt::format("  allocations per frame, steady state (ours)   {:>10}      (target 0)\n",
                     f.ours_new.is_null() ? std::string("n/a") : fmt::format("{:.2f}", f.ours_new.get<double>()));
@@ -186,9 +216,21 @@ json bench_json(const BenchSettings& s, const Measured& m, const Figures& f) {
                  {"throughput_ours_fast_over_stock", f.fps_ratio},
                  {"cpu_per_frame_stock_over_ours_fast", f.cpu_ratio}};
   j["control_step_us"] = m.control_us;
+  {
+    const pipeline::VehicleLinkReport& l = m.mavlink.result.control.link;
+    j["mavlink"] = {{"arrival_to_setpoint_us", {{"p50", f.setpoint_p50_us}, {"p99", f.setpoint_p99_us},
+                                                {"max", f.setpoint_max_us}, {"count", l.arrival_to_setpoint.count()}}},
+                    {"frames", m.mavlink.result.frames_planned},
+                    {"setpoints_sent", l.setpoints_sent},
+                    {"setpoints_received", m.mavlink_setpoints_received},
+                    {"link_state", l.final_state},
+                    {"autopilot_mode", l.final_autopilot_mode}};
+  }
   j["targets"] = json::array({target("vision chain p50 speed-up, same thread and frame", f.vision_ratio_thread, ">=", 4, "x"),
                               target("vision chain p50 speed-up, paced pipeline", f.vision_ratio_pipeline, ">=", 4, "x"),
                               target("live RTP end to end p99 (arrival -> plan)", f.live_p99_us, "<=", 1000, "us"),
+                              target("live RTP + MAVLink p99 (arrival -> setpoint on the wire)", f.setpoint_p99_us,
+                                     "<=", 2000, "us"),
                               target("fast replay throughput", f.paths[0].fps(), ">=", 1500, "frames/s"),
                               target("one control step (mean)", m.control_us, "<=", 2, "us")});
   if (!f.ours_new.is_null()) {
@@ -202,7 +244,8 @@ json bench_json(const BenchSettings& s, const Measured& m, const Figures& f) {
                  {"stock_vs_our_kernels_mismatches", m.stock.kernel_mismatches},
                  {"first_mismatch", f.check_fast.first.empty() ? m.stock.first_mismatch : f.check_fast.first}};
   j["files"] = {{"video", "bench.mkv"}, {"samples", "bench_samples.json"}, {"plot", "bench.png"},
-                {"jsonl", {"frames_fast_replay.jsonl", "frames_paced_replay.jsonl", "frames_live_rtp.jsonl"}}};
+                {"jsonl", {"frames_fast_replay.jsonl", "frames_paced_replay.jsonl", "frames_live_rtp.jsonl",
+                           "frames_live_rtp_mavlink.jsonl"}}};
   return j;
 }
 
@@ -227,7 +270,7 @@ bool run_bench(const BenchSettings& s, std::ostream& table) {
     samples[r.key] = series;
   }
   write_json(out / "bench_samples.json", samples, -1);
-  step(7, "plot -> " + (out / "bench.png").string());
+  step(8, "plot -> " + (out / "bench.png").string());
   if (s.plot) s.plot((out / "bench.json").string(), (out / "bench_samples.json").string(), (out / "bench.png").string());
   table.flush();
   const bool sane = f.check_fast.mismatches == 0 && m.stock.kernel_mismatches == 0;

@@ -48,7 +48,7 @@ PipelineRun run_replay(const std::string& name, const std::string& file, bool pa
 }
 
 PipelineRun run_rtp_loopback(const std::string& name, const SceneSpec& spec, int port, const RunSetup& setup,
-                             const std::string& jsonl) {
+                             const std::string& jsonl, pipeline::Vehicle* vehicle) {
   ingest::IngestParams ingest = setup.ingest;
   ingest.codec = ingest::Codec::kH264;
   ingest.bind_address = "127.0.0.1";
@@ -94,7 +94,7 @@ PipelineRun run_rtp_loopback(const std::string& name, const SceneSpec& spec, int
   run.name = name;
   try {
     run.result = pipeline::run_pipeline(bench_config(setup.config, /*lock_step=*/false, jsonl),
-                                        pipeline::PipelineParts{source, nullptr, {&collector}});
+                                        pipeline::PipelineParts{source, vehicle, {&collector}});
   } catch (...) {
     abort.store(true);
     sender_thread.join();

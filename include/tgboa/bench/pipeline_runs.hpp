@@ -49,7 +49,10 @@ struct RunSetup {
 // Live RTP loopback: a thread renders the scene and sends it with
 // ingest::RtpSender at the scene's fps (core::Pacer) to 127.0.0.1:port; this
 // thread receives it with VideoSource::open_rtp into the live pipeline.
+// vehicle: null for the simulated one of the config, else the caller's
+// (the MAVLink run: a pipeline::Vehicle talking to a MavlinkResponder).
 [[nodiscard]] PipelineRun run_rtp_loopback(const std::string& name, const SceneSpec& scene, int port,
-                                           const RunSetup& setup, const std::string& jsonl);
+                                           const RunSetup& setup, const std::string& jsonl,
+                                           pipeline::Vehicle* vehicle = nullptr);
 
 }  // namespace tgboa::bench
