@@ -10,7 +10,10 @@ const mavlink = require('node-mavlink');
 export const {
   MavLinkPacketSplitter,
   MavLinkPacketParser,
+  MavLinkProtocolV1,
   MavLinkProtocolV2,
+  MavLinkPacketSignature,
+  x25crc,
   minimal,
   common,
 } = mavlink;
