@@ -4,6 +4,8 @@
 //
 //   autopilot.mjs --listen PORT | --connect HOST:PORT
 //                 [--seconds S (10)] [--auto-offboard] [--sysid N (1)] [--compid N (1)]
+//                 [--bad-input KINDS|all [--bad-rate HZ (20)] [--bad-seed N (1)]
+//                  [--bad-start S (0)] [--bad-stop S (none)]]
 //
 // --listen PORT binds 127.0.0.1:PORT (the peer tgboa reaches with
 // `--mavlink udpout://127.0.0.1:PORT`; 0 picks a free port) and, like PX4's
@@ -27,14 +29,22 @@
 // stdout: one JSON summary when it stops (after --seconds, or on SIGTERM /
 // SIGINT): messages received per id, CRC errors, setpoints, OBSTACLE_DISTANCE
 // samples, heartbeats, commands, mode changes, the final state. Exit 0.
+//
+// --bad-input interleaves bad datagrams into what it sends, HZ of them a
+// second, the kinds in turn (bad_input.mjs lists them and the receiver
+// counter each must land in), from --bad-start to --bad-stop seconds after
+// the first datagram heard (so that a receiver that is still starting, or
+// already stopping, misses none of it); the summary's bad_input counts what
+// was sent.
 import dgram from 'node:dgram';
 import {
   MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, REGISTRY, messageClass, makeMessage,
   fieldsToJson, parseArgs, stringify,
 } from './lib.mjs';
+import { makeBadInput, parseKinds } from './bad_input.mjs';
 
 const usage = 'usage: autopilot.mjs --listen PORT | --connect HOST:PORT [--seconds S] [--auto-offboard] '
-  + '[--sysid N] [--compid N]\n';
+  + '[--sysid N] [--compid N] [--bad-input KINDS|all [--bad-rate HZ] [--bad-seed N] [--bad-start S] [--bad-stop S]]\n';
 let opts;
 try {
   opts = parseArgs(process.argv.slice(2), ['auto-offboard', 'help']);
@@ -58,6 +68,22 @@ if (!(seconds > 0 && seconds <= 3600)) fail('--seconds must be in (0, 3600]');
 const sysid = Number(opts.sysid ?? 1);
 const compid = Number(opts.compid ?? 1);
 if (![sysid, compid].every((v) => Number.isInteger(v) && v >= 1 && v <= 255)) fail('--sysid/--compid: 1..255');
+let badKinds = [];
+if (opts['bad-input'] !== undefined) {
+  try {
+    badKinds = parseKinds(opts['bad-input']);
+  } catch (e) {
+    fail(`--bad-input: ${e.message}`);
+  }
+}
+const badRate = Number(opts['bad-rate'] ?? 20);
+// Bounded so the bad input never crowds out the 50 Hz telemetry it is mixed into.
+if (!(badRate > 0 && badRate <= 200)) fail('--bad-rate must be in (0, 200]');
+const badSeed = Number(opts['bad-seed'] ?? 1);
+if (!Number.isInteger(badSeed) || badSeed < 0) fail('--bad-seed: a non-negative integer');
+const badStart = Number(opts['bad-start'] ?? 0);
+const badStop = Number(opts['bad-stop'] ?? Infinity);
+if (!(badStart >= 0 && badStop > badStart)) fail('--bad-start/--bad-stop: 0 <= start < stop');
 const parsePort = (text) => {
   const p = Number(text);
   if (!Number.isInteger(p) || p < 0 || p > 65535) fail(`bad port ${text}`);
@@ -107,8 +133,11 @@ let setpointsDropped = 0;
 let setpointMaxGap = 0;
 let lastSetpointT = null;
 const setpoints = [];
-const obstacle = { count: 0, first: null, last: null };
+const MAX_RECORDED_OBSTACLES = 2000;
+const obstacle = { count: 0, first: null, last: null, max_gap: 0, samples: [] };
 const heartbeats = { count: 0, distinct: [] };
+let startPosition = null;   // where the model was when the first setpoint came
+let lastSetpointPosition = null;  // ... and when the last one came
 const commands = [];
 let acksReceived = 0;
 
@@ -122,12 +151,25 @@ const setMode = (mode, why) => {
 const socket = dgram.createSocket('udp4');
 const protocol = new MavLinkProtocolV2(sysid, compid);
 let seq = 0;
+const nextSeq = () => {
+  const s = seq;
+  seq = (seq + 1) & 0xff;
+  return s;
+};
 const send = (msgid, values) => {
   if (!remote) return;  // listening, and nobody has spoken yet
-  const frame = protocol.serialize(makeMessage(messageClass(msgid), values), seq);
-  seq = (seq + 1) & 0xff;
+  const frame = protocol.serialize(makeMessage(messageClass(msgid), values), nextSeq());
   sent[msgid] = (sent[msgid] ?? 0) + 1;
   socket.send(frame, remote.port, remote.address);
+};
+const badInput = badKinds.length ? makeBadInput({ kinds: badKinds, seed: badSeed, sysid, compid, mainSeq: nextSeq })
+  : null;
+let firstHeardT = null;  // the first datagram from the peer
+const sendBadInput = () => {
+  if (!remote || !badInput) return;
+  const since = firstHeardT === null ? -1 : now() - firstHeardT;
+  if (since < badStart || since >= badStop) return;
+  for (const { bytes } of badInput.next(timeBootMs())) socket.send(bytes, remote.port, remote.address);
 };
 const timeBootMs = () => Math.floor(now() * 1000) >>> 0;
 
@@ -148,8 +190,12 @@ const forUs = (targetSystem, targetComponent) =>
 const BODY_FRAMES = new Set([8, 9, 12]);  // BODY_NED, BODY_OFFSET_NED, BODY_FRD: yaw-rotated
 const OFFSET_FRAMES = new Set([7, 8, 9, 12]);  // positions relative to the vehicle at receipt
 
+const position = () => ({ x: state.x, y: state.y, z: state.z });
+
 function onSetpoint(f, t, header) {
   setpointCount += 1;
+  if (!startPosition) startPosition = position();
+  lastSetpointPosition = position();
   if (lastSetpointT !== null) setpointMaxGap = Math.max(setpointMaxGap, t - lastSetpointT);
   if (lastSetpointT === null || t - lastSetpointT > SETPOINT_TIMEOUT_S) streamStart = t;
   lastSetpointT = t;
@@ -157,7 +203,7 @@ function onSetpoint(f, t, header) {
     t: round3(t), sysid: header.sysid, compid: header.compid, type_mask: f.type_mask, frame: f.coordinate_frame,
     target_system: f.target_system, target_component: f.target_component,
     x: f.x, y: f.y, z: f.z, vx: f.vx, vy: f.vy, vz: f.vz, afx: f.afx, afy: f.afy, afz: f.afz,
-    yaw: f.yaw, yaw_rate: f.yaw_rate,
+    yaw: f.yaw, yaw_rate: f.yaw_rate, offboard: customMode === PX4_OFFBOARD,
   };
   if (setpoints.length < MAX_RECORDED_SETPOINTS) setpoints.push(record); else setpointsDropped += 1;
   if (!forUs(f.target_system, f.target_component)) return;
@@ -204,11 +250,15 @@ parser.on('data', (packet) => {
       const key = (d) => d.sysid === header.sysid && d.compid === header.compid && d.type === f.type
         && d.autopilot === f.autopilot;
       const d = heartbeats.distinct.find(key);
-      if (d) d.count += 1;
-      else if (heartbeats.distinct.length < 32) {
+      if (d) {
+        d.count += 1;
+        d.max_gap = round3(Math.max(d.max_gap, t - d.last_t));
+        d.last_t = round3(t);
+      } else if (heartbeats.distinct.length < 32) {
         heartbeats.distinct.push({
           sysid: header.sysid, compid: header.compid, type: f.type, autopilot: f.autopilot,
           base_mode: f.base_mode, system_status: f.system_status, mavlink_version: f.mavlink_version, count: 1,
+          first_t: round3(t), last_t: round3(t), max_gap: 0,
         });
       }
       break;
@@ -217,8 +267,10 @@ parser.on('data', (packet) => {
     case 330: {
       obstacle.count += 1;
       const sample = { t: round3(t), sysid: header.sysid, compid: header.compid, ...f };
+      if (obstacle.last) obstacle.max_gap = round3(Math.max(obstacle.max_gap, t - obstacle.last.t));
       if (!obstacle.first) obstacle.first = sample;
       obstacle.last = sample;
+      if (obstacle.samples.length < MAX_RECORDED_OBSTACLES) obstacle.samples.push(sample);
       break;
     }
     case 76: onCommand(f, header, t); break;
@@ -228,6 +280,7 @@ parser.on('data', (packet) => {
 });
 
 socket.on('message', (msg, rinfo) => {
+  if (firstHeardT === null) firstHeardT = now();
   if (listenPort !== null) remote = { address: rinfo.address, port: rinfo.port };
   splitter.write(msg);
 });
@@ -297,11 +350,13 @@ function step() {
 
 let ticks = 0;
 let timer = null;
+let badTimer = null;
 let stopped = false;
 function stop(why) {
   if (stopped) return;
   stopped = true;
   if (timer) clearInterval(timer);
+  if (badTimer) clearInterval(badTimer);
   const summary = {
     stopped_by: why,
     seconds: round3(now()),
@@ -323,6 +378,15 @@ function stop(why) {
     acks_received: acksReceived,
     mode: { custom_mode: customMode, armed, changes: modeChanges },
     state: { ...state },
+    // NED, metres, of the model: where it stood at the first setpoint, at
+    // the last one (the sender's last view of it), and at the end.
+    start_position: startPosition,
+    position_at_last_setpoint: lastSetpointPosition,
+    final_position: position(),
+    bad_input: badInput ? {
+      rate_hz: badRate, seed: badSeed, start_s: badStart, stop_s: Number.isFinite(badStop) ? badStop : null,
+      ...badInput.summary(),
+    } : null,
   };
   try { socket.close(); } catch { /* already closed */ }
   process.stdout.write(`${stringify(summary)}\n`, () => process.exit(0));
@@ -339,6 +403,7 @@ const start = () => {
     if (ticks % RATE_HZ === 0) sendHeartbeat();
     step();
   }, 1000 / RATE_HZ);
+  if (badInput) badTimer = setInterval(sendBadInput, 1000 / badRate);
   sendHeartbeat();
   setTimeout(() => stop('seconds'), seconds * 1000);
 };
