@@ -108,3 +108,6 @@ tgboa_add_test(autopilot_test SOURCES autopilot/frames_test.cpp autopilot/plan_f
 tgboa_add_test(sitl_process_test SOURCES sitl/sitl_process_test.cpp
                LIBS tgboa_ingest tgboa_mavlink_link nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
 add_dependencies(sitl_process_test tgboa)
+# `tgboa live --mavlink` as a process against autopilot.mjs (node-mavlink) playing PX4 over UDP, clean and with bad input.
+tgboa_add_test(live_mavlink_test SOURCES autopilot/live_mavlink_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
+add_dependencies(live_mavlink_test tgboa)
