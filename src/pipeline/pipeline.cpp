@@ -276,6 +276,9 @@ void plan_thread(Shared& s, TelemetryWriter::Producer& telemetry) {
       r.capture_to_plan_ns = core::realtime_ns() - slot.capture_unix_ns;
     }
     telemetry.emit(r);
+    // Before the slot goes back: the pixels are only ours until then.
+    const core::GrayView gray = slot.gray.view();
+    for (FrameObserver* o : observers) o->on_frame_image(r, gray);
     s.free_slots.push(idx, s.keep_waiting());
     for (FrameObserver* o : observers) o->on_frame(r);
   });
