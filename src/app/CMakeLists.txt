@@ -12,6 +12,8 @@ target_compile_definitions(tgboa_app_lib PRIVATE TGBOA_TOOLS_DIR="${PROJECT_SOUR
 # The real-time pipeline commands (live, replay, send).
 target_sources(tgboa_app_lib PRIVATE run_commands.cpp stop_signals.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_pipeline tgboa_ingest tgboa_scene tgboa_sources tgboa_autopilot)
+# --view udpout://HOST:PORT on live and replay: the annotated camera to a ground station.
+target_link_libraries(tgboa_app_lib PUBLIC tgboa_view)
 
 # `tgboa demo`: closed-loop flight through a simulated world (docs/demo.md; tools/plot_world.py).
 target_sources(tgboa_app_lib PRIVATE demo_command.cpp)

@@ -2,6 +2,7 @@
 //   tgboa live --rtp PORT [--codec h264|jpeg] [--bind ADDR] [--duration S]
 //              [--mavlink URL [--goal N,E,D] [--mavlink-engage]] ...
 //   tgboa replay FILE [--realtime|--fast] [--loop N] ...
+//   (live and replay: [--view udpout://HOST:PORT [--view-fps N] [--view-kbps N]])
 //   tgboa send --port P [--host H] [--codec ...] [--fps N] [--frames N] [--scene layouts|moving]
 // Wiring only: profile -> PipelineConfig, source, signals, summary.
 
@@ -16,6 +17,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
+#include <optional>
+#include <vector>
 
 #include "commands.hpp"
 #include "stop_signals.hpp"
@@ -23,14 +27,17 @@
 #include "tgboa/autopilot/frames.hpp"
 #include "tgboa/autopilot/mavlink_vehicle.hpp"
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/config_error.hpp"
 #include "tgboa/core/pacer.hpp"
 #include "tgboa/core/printable.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 #include "tgboa/ingest/rtp_sender.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
+#include "tgboa/pipeline/simulated_vehicle.hpp"
 #include "tgboa/scene/obstacle_scene.hpp"
 #include "tgboa/sources/video_frame_source.hpp"
+#include "tgboa/view/ground_view.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::app {
@@ -44,6 +51,9 @@ struct RunOutputs {
   std::string csv;
   int select = 0;
   bool quiet = false;
+  std::string view;  // udpout://HOST:PORT: the annotated camera to a ground station
+  int view_fps = view::GroundViewParams{}.fps;
+  int view_kbps = view::GroundViewParams{}.bitrate_kbps;
 };
 
 void add_output_options(CLI::App* sub, RunOutputs& o) {
@@ -54,6 +64,37 @@ void add_output_options(CLI::App* sub, RunOutputs& o) {
   sub->add_option("--select", o.select, "Always fly region K when it is free (reproduces the paper's runs)")
       ->check(CLI::Range(1, 256));
   sub->add_flag("--quiet", o.quiet, "No progress lines, only the summary");
+  auto* view_opt = sub->add_option("--view", o.view,
+                                   "Send the annotated camera to a ground station as RTP H.264: udpout://HOST:PORT "
+                                   "(QGroundControl listens on UDP 5600)");
+  sub->add_option("--view-fps", o.view_fps, "Most frames per second the view encodes (default 30)")
+      ->check(CLI::Range(1, 240))
+      ->needs(view_opt);
+  sub->add_option("--view-kbps", o.view_kbps, "H.264 bitrate of the view (default 2000)")
+      ->check(CLI::Range(100, 200000))
+      ->needs(view_opt);
+}
+
+// The settings of --view; a bad URL is a usage error. Called before the
+// source opens too, so a bad URL is the only line printed.
+view::GroundViewParams view_params(const RunOutputs& o) {
+  view::GroundViewParams params;
+  params.fps = o.view_fps;
+  params.bitrate_kbps = o.view_kbps;
+  try {
+    view::parse_view_url(o.view, params);
+  } catch (const core::ConfigError& e) {
+    throw UsageError(std::string("--view: ") + e.what());
+  }
+  return params;
+}
+
+// The --view observer, or null without --view.
+std::unique_ptr<view::GroundView> make_view(const RunOutputs& o, const pipeline::PipelineConfig& config,
+                                            const pipeline::Vehicle* vehicle) {
+  if (o.view.empty()) return nullptr;
+  return std::make_unique<view::GroundView>(view_params(o), config.vision, config.pipeline.max_width_px,
+                                            config.pipeline.max_height_px, vehicle);
 }
 
 void check_writable(const std::string& path, const char* flag) {
@@ -84,17 +125,36 @@ pipeline::PipelineConfig make_config(const Profile& p, const RunOutputs& o, bool
 
 int run_and_report(const pipeline::PipelineConfig& config, pipeline::FrameSource& source, const RunOutputs& o,
                    double duration_s, pipeline::Vehicle* vehicle = nullptr) {
+  // The view shows the vehicle's mode, so it needs the vehicle the pipeline
+  // would otherwise build for itself (the same one: from the config).
+  std::optional<pipeline::SimulatedVehicle> simulated;
+  if (vehicle == nullptr && !o.view.empty()) vehicle = &simulated.emplace(config);
+  const std::unique_ptr<view::GroundView> ground_view = make_view(o, config, vehicle);
+  std::vector<pipeline::FrameObserver*> observers;
+  if (ground_view) observers.push_back(ground_view.get());
+
   pipeline::RunResult result;
   {
     StopSignals signals([&source] { source.stop(); }, duration_s);
+    if (ground_view) {
+      if (!o.quiet) std::fprintf(stderr, "tgboa: view to %s\n", ground_view->describe().c_str());
+      ground_view->start();
+    }
     try {
-      result = pipeline::run_pipeline(config, pipeline::PipelineParts{source, vehicle, {}});
+      result = pipeline::run_pipeline(config, pipeline::PipelineParts{source, vehicle, observers});
     } catch (const std::runtime_error& e) {
       throw UsageError(e.what());  // an output that cannot be opened: nothing started
     }
+    if (ground_view) ground_view->stop();
     if (signals.signal_received() != 0 && !o.quiet) {
       std::fprintf(stderr, "tgboa: signal %d: stopped cleanly\n", signals.signal_received());
     }
+  }
+  if (ground_view) {
+    const view::GroundViewCounters v = ground_view->counters();
+    fmt::print(stderr, "tgboa: view: {} frames sent to {}:{}, {} dropped (encoder busy), {} skipped (view rate){}{}\n",
+               v.sent, ground_view->params().host, ground_view->params().port, v.dropped_busy, v.skipped_rate,
+               ground_view->last_error().empty() ? "" : "; error: ", core::printable(ground_view->last_error()));
   }
   std::cout << pipeline::summary_text(result);
   if (!o.summary.empty()) {
@@ -161,6 +221,7 @@ void add_live_command(CLI::App& app, CommandRegistry& registry) {
     if (!opt->bind.empty()) profile.ingest.bind_address = opt->bind;
     profile.validate();
     for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
+    if (!opt->out.view.empty()) (void)view_params(opt->out);
     pipeline::PipelineConfig config = make_config(profile, opt->out, false);
     std::unique_ptr<autopilot::MavlinkVehicle> vehicle;
     if (!opt->mavlink.empty()) {
@@ -211,6 +272,7 @@ void add_replay_command(CLI::App& app, CommandRegistry& registry) {
     StopSignals::block();
     const Profile profile = load_profile(opt->out.config);
     for (const auto* p : {&opt->out.jsonl, &opt->out.summary, &opt->out.csv}) check_writable(*p, "output");
+    if (!opt->out.view.empty()) (void)view_params(opt->out);
     std::error_code ec;
     if (!std::filesystem::is_regular_file(opt->file, ec)) throw UsageError(opt->file + ": no such file");
     sources::VideoFrameSource source(ingest::VideoSource::open_file(opt->file, opt->realtime, profile.ingest), false,
