@@ -111,3 +111,8 @@ add_dependencies(sitl_process_test tgboa)
 # `tgboa live --mavlink` as a process against autopilot.mjs (node-mavlink) playing PX4 over UDP, clean and with bad input.
 tgboa_add_test(live_mavlink_test SOURCES autopilot/live_mavlink_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
 add_dependencies(live_mavlink_test tgboa)
+# The ground-station view (--view): overlay geometry, the plan thread's copy (no allocation, drops), a slow
+# encoder against a lock-step replay, H.264 over RTP to a real receiver and packet by packet, and the CLI.
+tgboa_add_test(view_test SOURCES view/ground_view_test.cpp
+               LIBS tgboa_view tgboa_ingest tgboa_alloc_counter tgboa_test_support LABELS integration)
+add_dependencies(view_test tgboa)
