@@ -1,4 +1,4 @@
-// tgboa demo [--world FILE | --seed N] [--worlds K] [--transport direct|rtp] [--out DIR] [--json]
+// tgboa demo [--world FILE | --seed N] [--worlds K] [--transport direct|rtp|mavlink] [--out DIR] [--json]
 // The closed loop: a world the camera sees, flown through the
 // real pipeline. Wiring only: profile, world, outputs; the flight is
 // demo::fly_world, the statistics and their JSON/text demo::WorldStats.
@@ -18,6 +18,7 @@
 #include "tgboa/demo/world_json.hpp"
 #include "tgboa/demo/world_stats.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
+#include "tgboa/sitl/mavlink_flight.hpp"
 #include "tgboa/sources/video_frame_source.hpp"
 #include "tgboa/world/world_file.hpp"
 #include "tgboa/world/world_generator.hpp"
@@ -36,6 +37,7 @@ struct DemoOptions {
   std::string out;
   std::string config;
   int port = 5600;
+  int mavlink_port = 14540;
   bool json_summary = false;
   bool quiet = false;
   bool no_plots = false;
@@ -93,6 +95,18 @@ void plot_outputs(const std::string& dir, const std::string& title) {
                   {dir + "/control.csv", dir + "/flight.png", "--title", title}, "demo plot");
 }
 
+// The flight through the transport the options name.
+demo::WorldFlight fly(const Profile& profile, const DemoOptions& opt, const world::World& w,
+                      const demo::FlightSettings& s) {
+  if (opt.transport != "mavlink") return demo::fly_world(w, s);
+  sitl::MavlinkFlightSettings m;
+  m.link = profile.mavlink;
+  m.autopilot = profile.sitl;
+  m.rtp_port = opt.port;
+  m.mavlink_port = opt.mavlink_port;
+  return sitl::fly_world_mavlink(w, s, m);
+}
+
 int run_one(const Profile& profile, const DemoOptions& opt, const world::World& w, std::atomic<bool>& stop) {
   demo::FlightSettings s = make_settings(profile, opt, stop);
   s.pipeline.telemetry.progress = !opt.quiet && !opt.json_summary;
@@ -107,7 +121,7 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
     std::fprintf(stderr, "tgboa demo: world %s, %zu obstacles, %s transport\n", w.name.c_str(), w.obstacles.size(),
                  opt.transport.c_str());
   }
-  const demo::WorldFlight f = demo::fly_world(w, s);
+  const demo::WorldFlight f = fly(profile, opt, w, s);
   const demo::FlightOutcome baseline = demo::fly_baseline(w, s);
   const demo::WorldResult result = world_result(w, 0, f, baseline);
   const json j = demo::world_result_json(result, opt.transport);
@@ -142,7 +156,7 @@ int run_many(const Profile& profile, const DemoOptions& opt, std::atomic<bool>& 
   for (int i = 0; i < opt.worlds && !stop.load(); ++i) {
     const std::uint32_t seed = opt.seed + static_cast<std::uint32_t>(i);
     const world::World w = world::generate_world(profile.world, seed);
-    const demo::WorldFlight f = demo::fly_world(w, s);
+    const demo::WorldFlight f = fly(profile, opt, w, s);
     if (stop.load()) break;  // an interrupted flight is not a result
     const demo::FlightOutcome b = demo::fly_baseline(w, s);
     stats.add(world_result(w, seed, f, b));
@@ -186,9 +200,13 @@ void add_demo_command(CLI::App& app, CommandRegistry& registry) {
           ->check(CLI::Range(1, 100000));
   worlds_opt->excludes(world_opt);
   sub->add_option("--transport", opt->transport,
-                  "direct: in-process, lock-step, deterministic (default); rtp: x264 over RTP to 127.0.0.1, real time")
-      ->check(CLI::IsMember({"direct", "rtp"}));
-  sub->add_option("--port", opt->port, "UDP port on 127.0.0.1 for --transport rtp (default 5600)")
+                  "direct: in-process, lock-step, deterministic (default); rtp: x264 over RTP to 127.0.0.1, real time; "
+                  "mavlink: the SITL autopilot streams RTP and is driven over MAVLink, real time")
+      ->check(CLI::IsMember({"direct", "rtp", "mavlink"}));
+  sub->add_option("--port", opt->port, "UDP port on 127.0.0.1 for the video of --transport rtp|mavlink (default 5600)")
+      ->check(CLI::Range(1, 65535));
+  sub->add_option("--mavlink-port", opt->mavlink_port,
+                  "UDP port on 127.0.0.1 the SITL listens on for --transport mavlink (default 14540)")
       ->check(CLI::Range(1, 65535));
   sub->add_option("--out", opt->out, "Write JSONL, CSV, plots, camera video and summary into this directory");
   sub->add_option("--config", opt->config, "YAML profile read on top of the demo's (pipelines/demo.yaml)");

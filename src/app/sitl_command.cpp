@@ -73,7 +73,8 @@ int run_sitl_command(const SitlOptions& opt) {
   s.vehicle = profile.vehicle;
   s.simulation = profile.simulation;
   s.control = profile.control;
-  s.autopilot.auto_offboard = opt.auto_offboard;
+  s.autopilot = profile.sitl;
+  if (opt.auto_offboard) s.autopilot.auto_offboard = true;
   s.camera = profile.camera;
   s.render = profile.render;
   s.demo = profile.demo;

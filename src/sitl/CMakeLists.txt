@@ -8,3 +8,7 @@ target_link_libraries(tgboa_sitl_autopilot PUBLIC tgboa_mavlink tgboa_flight tgb
 add_library(tgboa_sitl STATIC sitl_runner.cpp)
 target_link_libraries(tgboa_sitl PUBLIC tgboa_sitl_autopilot tgboa_mavlink_link tgboa_demo tgboa_world tgboa_ingest
                       nlohmann_json::nlohmann_json fmt::fmt)
+# `tgboa demo --transport mavlink`: the SITL and the live pipeline with its
+# MAVLink vehicle, one world, over loopback RTP and MAVLink.
+target_sources(tgboa_sitl PRIVATE mavlink_flight.cpp)
+target_link_libraries(tgboa_sitl PUBLIC tgboa_autopilot)

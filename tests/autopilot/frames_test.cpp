@@ -73,7 +73,7 @@ TEST(PoseHistory, InterpolatesAndClamps) {
   EXPECT_TRUE(h.at(0, &clamped).p_world_m.isApprox(a.p_world_m));
   EXPECT_TRUE(clamped);
   EXPECT_TRUE(h.at(2'000'000'000, &clamped).p_world_m.isApprox(b.p_world_m));
-  EXPECT_TRUE(clamped);
+  EXPECT_FALSE(clamped);  // newer than the last state: the newest pose is the best known
   Pose old = a;
   old.t_ns = 0;
   h.add(old);  // out of order: ignored

@@ -30,5 +30,6 @@ endfunction()
 tgboa_add_fuzz_target(frame_analysis fuzz_frame_analysis.cpp tgboa_plan)
 tgboa_add_fuzz_target(mavlink_parser fuzz_mavlink_parser.cpp tgboa_mavlink)
 # The profile reader without the rest of the CLI (a smaller instrumented build).
-tgboa_add_fuzz_target(profile "fuzz_profile.cpp;${PROJECT_SOURCE_DIR}/src/app/profile.cpp" tgboa_pipeline tgboa_world)
+tgboa_add_fuzz_target(profile "fuzz_profile.cpp;${PROJECT_SOURCE_DIR}/src/app/profile.cpp" tgboa_pipeline tgboa_world
+                      tgboa_sitl_autopilot)
 tgboa_add_fuzz_target(world_file fuzz_world_file.cpp tgboa_world)

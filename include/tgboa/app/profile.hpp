@@ -15,6 +15,7 @@
 #include "tgboa/pipeline/pipeline_params.hpp"
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/plan/reference_params.hpp"
+#include "tgboa/sitl/autopilot_params.hpp"
 #include "tgboa/vision/vision_params.hpp"
 #include "tgboa/world/render_params.hpp"
 #include "tgboa/world/world_generator.hpp"
@@ -35,6 +36,7 @@ struct Profile {
   world::RenderParams render;
   demo::DemoParams demo;
   autopilot::MavlinkParams mavlink;
+  sitl::AutopilotParams sitl;
 
   template <class V>
   void visit(V& v) {
@@ -50,6 +52,7 @@ struct Profile {
     v.section("world", world, "`tgboa demo`: the seeded random worlds between start f_A and goal f_B (docs/world.md).");
     v.section("render", render, "`tgboa demo`: the world camera (level gimbal, looking along body x; docs/world.md).");
     v.section("demo", demo, "`tgboa demo`: the closed-loop flight (vehicle size, goal, time limit; docs/demo.md).");
+    v.section("sitl", sitl, "`tgboa sitl`: the simulated PX4-like autopilot (modes, rates, setpoint shaping; docs/sitl.md).");
     v.section("mavlink", mavlink, "`tgboa live --mavlink`: the link to a real autopilot (setpoints, obstacles, failsafes; docs/mavlink.md).");
   }
   void validate() const {
@@ -66,6 +69,7 @@ struct Profile {
     render.validate();
     demo.validate();
     mavlink.validate();
+    sitl.validate();
   }
 };
 

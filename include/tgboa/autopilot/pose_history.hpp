@@ -43,14 +43,14 @@ class PoseHistory {
   [[nodiscard]] const Pose& newest() const noexcept { return poses_[(head_ + kCapacity - 1) % kCapacity]; }
   [[nodiscard]] const Pose& oldest() const noexcept { return poses_[(head_ + kCapacity - count_) % kCapacity]; }
 
-  // The pose at t_ns; outside the history the nearest end (clamped is then
-  // set). Call only when !empty().
+  // The pose at t_ns; outside the history the nearest end. clamped is set
+  // only for a time older than the history (the pose is then not known):
+  // a time after the newest pose is the usual case of a frame newer than
+  // the last state, and the newest pose is the best one known. Call only
+  // when !empty().
   [[nodiscard]] Pose at(std::int64_t t_ns, bool* clamped = nullptr) const noexcept {
     if (clamped != nullptr) *clamped = false;
-    if (t_ns >= newest().t_ns) {
-      if (clamped != nullptr && t_ns > newest().t_ns) *clamped = true;
-      return newest();
-    }
+    if (t_ns >= newest().t_ns) return newest();
     if (t_ns <= oldest().t_ns) {
       if (clamped != nullptr && t_ns < oldest().t_ns) *clamped = true;
       return oldest();

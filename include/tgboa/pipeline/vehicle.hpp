@@ -51,7 +51,7 @@ struct VehicleLinkReport {
   double max_state_gap_s = 0.0;            // longest silence of the vehicle state once it started
   std::uint64_t plans_while_lost = 0;      // plans not flown: no vehicle state
   std::uint64_t plans_not_engaged = 0;     // plans not flown: autopilot not in OFFBOARD/GUIDED
-  std::uint64_t capture_pose_clamped = 0;  // capture time outside the pose history: nearest pose used
+  std::uint64_t capture_pose_clamped = 0;  // capture time older than the pose history: its oldest pose used
   // Parser counters of the link (codec.hpp ParserStats).
   std::uint64_t rx_bytes = 0, rx_frames = 0, rx_garbage_bytes = 0, rx_bad_crc = 0, rx_unknown_id = 0,
                 rx_truncated = 0, rx_v1_frames = 0, rx_signed_dropped = 0, rx_bad_signature = 0,
