@@ -36,6 +36,7 @@ namespace {
 
 using namespace std::chrono_literals;
 using ingest::testing::HardDeadline;
+using ingest::testing::kUnderTsan;  // rates do not hold under TSan (ingest_test_support.hpp); the threads are still checked
 
 constexpr int kW = 640;
 constexpr int kH = 480;
@@ -286,7 +287,9 @@ TEST(GroundView, ASlowEncoderNeverDelaysALockStepReplay) {
   ASSERT_FALSE(r.error) << r.error->stage << ": " << r.error->what;
   EXPECT_EQ(r.frames_planned, kFrames) << "lock-step: every frame decided";
   // Waiting for this encoder would take 12 s; the replay itself takes well under one.
-  EXPECT_LT(r.wall_s, 4.0);
+  if (!kUnderTsan) {
+    EXPECT_LT(r.wall_s, 4.0);
+  }
   const GroundViewCounters vc = v.counters();
   EXPECT_EQ(vc.offered, kFrames);
   EXPECT_GT(vc.dropped_busy, 0u);
@@ -366,9 +369,9 @@ TEST(GroundView, StreamsAnnotatedH264ThatAReceiverDecodes) {
   ASSERT_FALSE(r.error) << r.error->what;
   const GroundViewCounters vc = v.counters();
   EXPECT_EQ(vc.encoder_errors, 0u) << v.last_error();
-  EXPECT_GE(vc.sent, 40u) << "30 fps for 2.5 s";
+  EXPECT_GE(vc.sent, kUnderTsan ? 1u : 40u) << "30 fps for 2.5 s";
   EXPECT_GT(vc.skipped_rate, 0u) << "60 fps in, 30 fps out";
-  ASSERT_GE(got.size(), 30u) << "decoded frames of " << vc.sent << " sent";
+  ASSERT_GE(got.size(), kUnderTsan ? 1u : 30u) << "decoded frames of " << vc.sent << " sent";
   int annotated = 0;
   for (const Got& g : got) {
     EXPECT_EQ(g.width_px, kW);
@@ -412,7 +415,7 @@ TEST(GroundView, SendsWhatQgcNeedsToJoinLate) {
   rx.join();
   ::close(fd);
   ASSERT_FALSE(r.error) << r.error->what;
-  ASSERT_GT(packets.size(), 30u);
+  ASSERT_GT(packets.size(), kUnderTsan ? 0u : 30u);
 
   // Counted per access unit (RTP timestamp): x264's zerolatency cuts a
   // frame into several slices, each an IDR NAL unit of the same frame.
@@ -460,7 +463,7 @@ TEST(GroundView, SendsWhatQgcNeedsToJoinLate) {
     }
   }
   // 2 s at 30 fps with a key frame every 10 frames.
-  EXPECT_GE(idr, 4);
+  EXPECT_GE(idr, kUnderTsan ? 1 : 4);
   EXPECT_EQ(idr_with_config, idr) << "every IDR has SPS and PPS ahead of it";
 }
 
@@ -490,7 +493,7 @@ TEST(ViewCli, ReplayWithViewSendsAndReportsOneLine) {
   const std::size_t at = ok.err.find(line);
   ASSERT_NE(at, std::string::npos) << ok.err;
   EXPECT_NE(ok.err.find("frames sent to 127.0.0.1:" + std::to_string(port)), std::string::npos) << ok.err;
-  EXPECT_GT(std::atoi(ok.err.c_str() + at + line.size()), 20) << ok.err;
+  EXPECT_GT(std::atoi(ok.err.c_str() + at + line.size()), kUnderTsan ? 0 : 20) << ok.err;
 
   for (const char* bad : {"udpin://0.0.0.0:5600", "udpout://1.2.3.4:99999"}) {
     const testing::ProcessResult r =
