@@ -15,6 +15,7 @@
 #include "commands.hpp"
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
+#include "tgboa/autopilot/frames.hpp"
 #include "tgboa/demo/world_json.hpp"
 #include "tgboa/mavlink/link.hpp"
 #include "tgboa/sitl/sitl_runner.hpp"
@@ -81,14 +82,19 @@ int run_sitl_command(const SitlOptions& opt) {
   s.sender.codec = ingest::Codec::kH264;
   s.time_limit_s = opt.time_limit_s;
   s.cruise_speed_m_s = profile.reference.cruise_speed_m_s;
+  // Before the flight, so the companion side can read the goal it flies to
+  // (tools/demo --mavlink starts `tgboa live --goal` from it).
+  if (!opt.out.empty()) write_json(opt.out + "/world.json", demo::world_json(s.world));
   std::atomic<bool> stop{false};
   s.interrupt = &stop;
   const bool chatty = !opt.quiet && !opt.json_summary;
   if (chatty) {
     s.progress = [](const std::string& line) { std::fprintf(stderr, "tgboa sitl: %s\n", line.c_str()); };
-    std::fprintf(stderr, "tgboa sitl: world %s, %zu obstacles; camera RTP to %s:%d; MAVLink %s%s\n",
-                 s.world.name.c_str(), s.world.obstacles.size(), s.sender.host.c_str(), s.sender.port,
-                 opt.mavlink.c_str(), opt.auto_offboard ? " (auto offboard)" : "");
+    const Eigen::Vector3d goal_ned = autopilot::flu_to_ned(s.world.goal_m);
+    std::fprintf(stderr,
+                 "tgboa sitl: world %s, %zu obstacles, goal N,E,D = %.2f,%.2f,%.2f; camera RTP to %s:%d; MAVLink %s%s\n",
+                 s.world.name.c_str(), s.world.obstacles.size(), goal_ned.x(), goal_ned.y(), goal_ned.z(),
+                 s.sender.host.c_str(), s.sender.port, opt.mavlink.c_str(), opt.auto_offboard ? " (auto offboard)" : "");
   }
   StopSignals signals([&stop] { stop.store(true); }, 0.0);
   sitl::SitlResult r;
@@ -103,7 +109,6 @@ int run_sitl_command(const SitlOptions& opt) {
   const nlohmann::json j = sitl::sitl_result_json(r);
   if (!opt.out.empty()) {
     write_json(opt.out + "/sitl.json", j);
-    write_json(opt.out + "/world.json", demo::world_json(s.world));
   }
   if (opt.json_summary) {
     std::cout << j.dump() << "\n";
