@@ -72,7 +72,9 @@ GroundView::GroundView(const GroundViewParams& params, const vision::VisionParam
   params_.validate();
   if (!sink_) sink_ = make_rtp_view_sink(params_);
   for (BufferIndex i = 0; i < buffers_.size(); ++i) {
-    buffers_[i].image.reserve(max_width_px, max_height_px);
+    // Sized (so written: the pages are faulted in) here, not at the plan
+    // thread's first copies.
+    buffers_[i].image.reshape(max_width_px, max_height_px);
     (void)free_.push(i, never_wait());
   }
 }
