@@ -106,7 +106,7 @@ void GroundView::on_frame_image(const pipeline::FrameRecord& record, const core:
   }
   BufferIndex idx = 0;
   if (!free_.try_pop(idx)) {
-    // Not due again yet: the next frame may find a buffer, and is newer.
+    // The cadence stays put: the next frame is due too, may find a buffer, and is newer.
     dropped_busy_.fetch_add(1, std::memory_order_relaxed);
     return;
   }
@@ -132,7 +132,7 @@ GroundViewCounters GroundView::counters() const noexcept {
 
 std::string GroundView::describe() const { return fmt::format("udpout://{}:{}", params_.host, params_.port); }
 
-void GroundView::fail(const std::string& what) noexcept {
+void GroundView::fail(const char* what) noexcept {
   encoder_errors_.fetch_add(1, std::memory_order_relaxed);
   if (failed_.exchange(true, std::memory_order_relaxed)) return;
   try {
@@ -206,7 +206,7 @@ void GroundView::encoder_loop() noexcept {
   if (st.sink_open) {
     try {
       const ingest::Status s = sink_->finish();
-      if (!s.ok) fail(s.message);
+      if (!s.ok) fail(s.message.c_str());
     } catch (const std::exception& e) {
       fail(e.what());
     } catch (...) {

@@ -118,7 +118,8 @@ class GroundView final : public pipeline::FrameObserver {
 
   void encoder_loop() noexcept;
   void encode(Buffer& buffer);
-  void fail(const std::string& what) noexcept;
+  // Keeps the first message; a const char* so that reporting cannot throw.
+  void fail(const char* what) noexcept;
 
   GroundViewParams params_;
   vision::VisionParams vision_;
