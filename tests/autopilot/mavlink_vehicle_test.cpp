@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <limits>
 #include <mutex>
 #include <random>
 #include <thread>
@@ -46,6 +47,7 @@ class TestAutopilot {
           if (f.is<mavlink::SetPositionTargetLocalNed>()) setpoints_.push_back(f.as<mavlink::SetPositionTargetLocalNed>());
           if (f.is<mavlink::ObstacleDistance>()) obstacles_.push_back(f.as<mavlink::ObstacleDistance>());
           if (f.is<mavlink::Heartbeat>()) heartbeats_.push_back(f.as<mavlink::Heartbeat>());
+          if (f.is<mavlink::CommandLong>()) commands_.push_back(f.as<mavlink::CommandLong>());
         });
       }
     });
@@ -123,6 +125,7 @@ class TestAutopilot {
   std::vector<mavlink::SetPositionTargetLocalNed> setpoints_;
   std::vector<mavlink::ObstacleDistance> obstacles_;
   std::vector<mavlink::Heartbeat> heartbeats_;
+  std::vector<mavlink::CommandLong> commands_;
   mavlink::Parser parser_;
 
  private:
@@ -322,6 +325,63 @@ TEST(MavlinkVehicle, FramesNotFromTheAutopilotAndGarbageAreCountedAndIgnored) {
   EXPECT_GE(stats.link.foreign_frames, 25u);  // garbage that looks like a frame start can swallow some
   EXPECT_GT(stats.link.rx_garbage_bytes + stats.link.rx_bad_crc, 0u);
   EXPECT_EQ(stats.link.final_state, "ok");
+}
+
+TEST(MavlinkVehicle, NeverChangesTheModeUnlessEngageIsSet) {
+  {
+    TestAutopilot ap;
+    FlyingVehicle v(ap.url());
+    ap.start_streaming();  // POSCTL
+    ASSERT_TRUE(ap.wait_for([&] { return ap.setpoints_.size() >= 60; }));  // 2 s of setpoints
+    std::lock_guard lock(ap.mutex_);
+    EXPECT_TRUE(ap.commands_.empty());
+  }
+  TestAutopilot ap;
+  MavlinkParams params;
+  params.engage = true;
+  FlyingVehicle v(ap.url(), params);
+  ap.start_streaming();
+  // After a second of setpoints (PX4 only switches while they stream): OFFBOARD requested.
+  ASSERT_TRUE(ap.wait_for([&] { return !ap.commands_.empty(); }));
+  std::lock_guard lock(ap.mutex_);
+  const mavlink::CommandLong& c = ap.commands_.front();
+  EXPECT_EQ(c.command, mav::kCmdDoSetMode);
+  EXPECT_FLOAT_EQ(c.param1, static_cast<float>(mav::kModeFlagCustomModeEnabled));
+  EXPECT_FLOAT_EQ(c.param2, static_cast<float>(mav::kPx4MainModeOffboard));
+  EXPECT_EQ(c.target_system, 1);
+  EXPECT_GE(ap.setpoints_.size(), 20u);
+}
+
+TEST(MavlinkVehicle, OdometryAloneGivesThePoseInFlu) {
+  TestAutopilot ap;
+  FlyingVehicle v(ap.url());
+  // Facing east (NED yaw +90 deg), 1 m/s forward in the body: east in the world.
+  mavlink::Odometry o;
+  o.x = 4.0f;
+  o.y = -3.0f;
+  o.z = -2.0f;
+  o.q = to_mavlink_quaternion(quaternion_from_euler({0.0, 0.0, M_PI / 2}));
+  o.vx = 1.0f;
+  o.frame_id = mav::kFrameLocalNed;
+  o.child_frame_id = mav::kFrameBodyFrd;
+  o.pose_covariance[0] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_TRUE(ap.wait_for([&] { return !ap.setpoints_.empty(); }));  // the vehicle has spoken: udpin can answer
+  ap.send(o);
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().has_state; }));
+  const Pose p = v.vehicle().status().pose;
+  EXPECT_TRUE(p.p_world_m.isApprox(Eigen::Vector3d(4, 3, 2), 1e-6)) << p.p_world_m.transpose();
+  EXPECT_TRUE(p.v_world_m_s.isApprox(Eigen::Vector3d(0, -1, 0), 1e-6)) << p.v_world_m_s.transpose();
+  EXPECT_NEAR(p.yaw_rad(), -M_PI / 2, 1e-6);
+  // An odometry in a frame tgboa cannot place is ignored and counted.
+  o.frame_id = 20;  // MAV_FRAME_LOCAL_FRD: not north-aligned
+  o.x = 100.0f;
+  ap.send(o);
+  std::this_thread::sleep_for(100ms);
+  EXPECT_NEAR(v.vehicle().status().pose.p_world_m.x(), 4.0, 1e-6);
+  v.stop();
+  pipeline::ControlStats stats;
+  v.vehicle().report(stats);
+  EXPECT_EQ(stats.link.ignored_frames, 1u);
 }
 
 }  // namespace
