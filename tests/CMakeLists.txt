@@ -97,6 +97,7 @@ tgboa_add_test(mavlink_link_test SOURCES mavlink/link_test.cpp LIBS tgboa_mavlin
 # (installed by tools/setup; a missing peer fails the test).
 tgboa_add_test(mavlink_peer_test SOURCES mavlink/peer_interop_test.cpp
                LIBS tgboa_mavlink nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
+add_dependencies(mavlink_peer_test tgboa)
 # `tgboa sitl`'s simulated autopilot (src/sitl): modes, setpoints, commands, telemetry rates, NED at the edge.
 tgboa_add_test(sitl_autopilot_test SOURCES sitl/autopilot_test.cpp LIBS tgboa_sitl_autopilot tgboa_alloc_counter
                LABELS unit)

@@ -14,6 +14,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <map>
+#include <atomic>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -774,6 +776,91 @@ TEST_F(PeerInterop, AutopilotPeerFliesOurSetpointsOverUdp) {
   EXPECT_EQ(obstacle["max_distance"], 2000);
   expect_same(obstacle["distances"], u16(od.distances), "obstacle distances");
   EXPECT_EQ(summary["mode"]["changes"].at(0)["custom_mode"], mav::kPx4MainModeOffboard << mav::kPx4MainModeShift);
+}
+
+// What `tgboa sitl` itself sends, captured off the wire and decoded by the
+// peer: the SITL's messages (not only our encoder's unit-test values) carry
+// valid CRCs and the values its world says.
+TEST_F(PeerInterop, EveryMessageTheSitlSendsDecodesInNodeMavlink) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in local{};
+  local.sin_family = AF_INET;
+  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local), 0);
+  socklen_t len = sizeof local;
+  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len), 0);
+  timeval tv{0, 50000};
+  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv), 0);
+  // The camera goes to a port of this socket's neighbour that nobody reads: this test only listens to MAVLink.
+  const int gcs_port = ntohs(local.sin_port);
+  const std::string sitl_dir = dir_ + "/sitl";
+  std::atomic<bool> done{false};
+  testing::ProcessResult sitl;
+  std::thread child([&] {
+    sitl = run_command("timeout -k 5 30 " + shell_quote(TGBOA_CLI_PATH) + " sitl --seed 3 --rtp 127.0.0.1:" +
+                       std::to_string(gcs_port == 65535 ? 65534 : gcs_port + 1) + " --mavlink udpout://127.0.0.1:" +
+                       std::to_string(gcs_port) + " --time-limit 2 --quiet --out " + shell_quote(sitl_dir));
+    done.store(true);
+  });
+  std::string bytes;
+  std::array<char, 4096> buf{};
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (!done.load() && std::chrono::steady_clock::now() < until) {
+    const ssize_t n = ::recv(fd, buf.data(), buf.size(), 0);
+    if (n > 0) bytes.append(buf.data(), static_cast<std::size_t>(n));
+  }
+  child.join();
+  ::close(fd);
+  ASSERT_EQ(sitl.exit_code, 0) << sitl.err;
+  const std::string capture = dir_ + "/sitl.bin";
+  std::ofstream(capture, std::ios::binary) << bytes;
+
+  const testing::ProcessResult peer = run_peer("decode.mjs", shell_quote(capture));
+  ASSERT_EQ(peer.exit_code, 0) << peer.err;
+  const std::vector<json> lines = json_lines(peer.out);
+  ASSERT_FALSE(lines.empty());
+  const json& summary = lines.back();
+  ASSERT_TRUE(summary.value("summary", false));
+  EXPECT_EQ(summary["crc_errors"], 0);
+  EXPECT_EQ(summary["unknown"], 0);
+
+  const json world = json::parse(std::ifstream(sitl_dir + "/world.json"));
+  const double start_up_m = world["start"][2].get<double>();
+  std::map<int, int> count;
+  for (const json& p : lines) {
+    if (p.value("summary", false)) continue;
+    ASSERT_TRUE(p.value("crc_ok", false)) << p.dump();
+    const int id = p["msgid"].get<int>();
+    ++count[id];
+    EXPECT_EQ(p["sysid"], 1);
+    EXPECT_EQ(p["compid"], 1);
+    const json& f = p["fields"];
+    if (id == Heartbeat::kId) {
+      EXPECT_EQ(f["type"], mav::kTypeQuadrotor);
+      EXPECT_EQ(f["autopilot"], mav::kAutopilotPx4);
+      EXPECT_NE(f["base_mode"].get<int>() & mav::kModeFlagCustomModeEnabled, 0);
+    } else if (id == LocalPositionNed::kId) {
+      EXPECT_NEAR(f["z"].get<double>(), -start_up_m, 0.5);  // hovering at the world's start, z down
+    } else if (id == Odometry::kId) {
+      EXPECT_EQ(f["frame_id"], mav::kFrameLocalNed);
+      EXPECT_EQ(f["child_frame_id"], mav::kFrameBodyFrd);
+      double q2 = 0;
+      for (const json& c : f["q"]) q2 += c.get<double>() * c.get<double>();
+      EXPECT_NEAR(q2, 1.0, 1e-5);
+    }
+  }
+  // 2 s of simulated flight: heartbeats at 1 Hz, positions and attitude at 50 Hz, odometry at 30 Hz.
+  EXPECT_GE(count[Heartbeat::kId], 2);
+  EXPECT_GE(count[LocalPositionNed::kId], 80);
+  EXPECT_GE(count[Attitude::kId], 80);
+  EXPECT_GE(count[Odometry::kId], 45);
+  // Our parser agrees, byte for byte.
+  Parser parser;
+  std::size_t ours = 0;
+  parser.feed(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), [&](const Frame&) { ++ours; });
+  EXPECT_EQ(ours, static_cast<std::size_t>(summary["packets"].get<int>()));
+  EXPECT_EQ(parser.stats().bad_crc, 0u);
 }
 
 }  // namespace
