@@ -6,7 +6,9 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
-option(TGBOA_WERROR "Treat compiler warnings as errors (CI builds)" ON)
+# Off for a user's own build (a compiler newer or older than CI's may warn where
+# ours does not); the CMake presets, and so tools/test and CI, turn it on.
+option(TGBOA_WERROR "Treat compiler warnings as errors (the presets and CI set it)" OFF)
 option(TGBOA_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(TGBOA_BUILD_BENCH "Build the Google Benchmark binaries" ON)
 set(TGBOA_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thread'")
