@@ -61,6 +61,25 @@ testing::ProcessResult run_peer(const std::string& script, const std::string& ar
                      shell_quote(kPeerDir + "/" + script) + " " + args);
 }
 
+// A UDP socket on 127.0.0.1 with an ephemeral port (its address in local)
+// whose receives time out after timeout_us; -1 when the OS refuses.
+int bind_loopback_udp(sockaddr_in& local, long timeout_us) {
+  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
+  if (fd < 0) return -1;
+  local = sockaddr_in{};
+  local.sin_family = AF_INET;
+  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  socklen_t len = sizeof local;
+  const timeval tv{0, timeout_us};
+  if (::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0 ||
+      ::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len) != 0 ||
+      ::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv) != 0) {
+    ::close(fd);
+    return -1;
+  }
+  return fd;
+}
+
 std::vector<json> json_lines(const std::string& text) {
   std::vector<json> out;
   std::istringstream in(text);
@@ -634,16 +653,9 @@ TEST_F(PeerInterop, NodeMavlinkReportsACorruptFrame) {
 // OBSTACLE_DISTANCE with no CRC error and the values we sent; we hear its
 // heartbeat and telemetry, it switches to OFFBOARD and flies the velocity.
 TEST_F(PeerInterop, AutopilotPeerFliesOurSetpointsOverUdp) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
   sockaddr_in local{};
-  local.sin_family = AF_INET;
-  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local), 0);
-  socklen_t len = sizeof local;
-  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len), 0);
-  timeval tv{0, 20000};
-  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv), 0);
+  const int fd = bind_loopback_udp(local, 20000);
+  ASSERT_GE(fd, 0);
 
   testing::ProcessResult peer;
   std::thread child([&] {
@@ -782,16 +794,9 @@ TEST_F(PeerInterop, AutopilotPeerFliesOurSetpointsOverUdp) {
 // peer: the SITL's messages (not only our encoder's unit-test values) carry
 // valid CRCs and the values its world says.
 TEST_F(PeerInterop, EveryMessageTheSitlSendsDecodesInNodeMavlink) {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  ASSERT_GE(fd, 0);
   sockaddr_in local{};
-  local.sin_family = AF_INET;
-  local.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  ASSERT_EQ(::bind(fd, reinterpret_cast<const sockaddr*>(&local), sizeof local), 0);
-  socklen_t len = sizeof local;
-  ASSERT_EQ(::getsockname(fd, reinterpret_cast<sockaddr*>(&local), &len), 0);
-  timeval tv{0, 50000};
-  ASSERT_EQ(::setsockopt(fd, SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv), 0);
+  const int fd = bind_loopback_udp(local, 50000);
+  ASSERT_GE(fd, 0);
   // The camera goes to a port of this socket's neighbour that nobody reads: this test only listens to MAVLink.
   const int gcs_port = ntohs(local.sin_port);
   const std::string sitl_dir = dir_ + "/sitl";
