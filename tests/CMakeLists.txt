@@ -10,7 +10,8 @@ function(tgboa_add_test name)
   # Tests that stream at 90 fps in real time run alone: a parallel test
   # starving the receiver for 20 ms would drop frames and fail them.
   set(serial FALSE)
-  if("integration" IN_LIST T_LABELS OR "pipeline" IN_LIST T_LABELS OR "bench" IN_LIST T_LABELS)
+  if("integration" IN_LIST T_LABELS OR "pipeline" IN_LIST T_LABELS OR "bench" IN_LIST T_LABELS OR
+     "interop" IN_LIST T_LABELS)
     set(serial TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
@@ -104,13 +105,16 @@ tgboa_add_test(sitl_autopilot_test SOURCES sitl/autopilot_test.cpp LIBS tgboa_si
 # The MAVLink vehicle (src/autopilot): frame conversions, pose history, plans into setpoints, obstacle cells,
 # and the vehicle itself against an autopilot on loopback.
 tgboa_add_test(autopilot_test SOURCES autopilot/frames_test.cpp autopilot/plan_follower_test.cpp
-               autopilot/mavlink_vehicle_test.cpp LIBS tgboa_autopilot LABELS unit)
+               autopilot/mavlink_vehicle_test.cpp LIBS tgboa_autopilot LABELS pipeline)
 # `tgboa sitl` as a process: this test is the ground station (MAVLink over udpout) and the video receiver (RTP).
 tgboa_add_test(sitl_process_test SOURCES sitl/sitl_process_test.cpp
                LIBS tgboa_ingest tgboa_mavlink_link nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
 add_dependencies(sitl_process_test tgboa)
 # `tgboa live --mavlink` as a process against autopilot.mjs (node-mavlink) playing PX4 over UDP, clean and with bad input.
-tgboa_add_test(live_mavlink_test SOURCES autopilot/live_mavlink_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support LABELS integration)
+# Label interop, not integration: it checks PX4's real-time rules (no setpoint gap over 0.5 s, OFFBOARD
+# within the run) on three processes, which ThreadSanitizer's slowdown breaks; it runs in the release and
+# ASan passes, and the vehicle's threads are checked under TSan by autopilot_test (label pipeline).
+tgboa_add_test(live_mavlink_test SOURCES autopilot/live_mavlink_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support LABELS interop)
 add_dependencies(live_mavlink_test tgboa)
 # The ground-station view (--view): overlay geometry, the plan thread's copy (no allocation, drops), a slow
 # encoder against a lock-step replay, H.264 over RTP to a real receiver and packet by packet, and the CLI.
