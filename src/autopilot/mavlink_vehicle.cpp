@@ -263,16 +263,7 @@ void MavlinkVehicle::fly(pipeline::PlanInbox& inbox, pipeline::TelemetryWriter::
   };
 
   auto send_setpoint = [&](const Pose& pose, bool engaged, bool fresh, std::int64_t now, bool never) {
-    mavlink::SetPositionTargetLocalNed sp = follower.setpoint(pose, engaged);
-    if (never) {
-      // No pose yet: a zero-velocity setpoint stops the vehicle wherever it
-      // is, where a position hold would send it to a made-up place.
-      sp = mavlink::SetPositionTargetLocalNed{};
-      sp.type_mask = mavlink::SetPositionTargetLocalNed::kVelocityYaw |
-                     mavlink::SetPositionTargetLocalNed::kIgnoreYaw;
-      sp.target_system = static_cast<std::uint8_t>(params_.target_system);
-      sp.target_component = static_cast<std::uint8_t>(params_.target_component);
-    }
+    mavlink::SetPositionTargetLocalNed sp = never ? follower.stop_setpoint() : follower.setpoint(pose, engaged);
     sp.time_boot_ms = static_cast<std::uint32_t>((now - t0) / 1'000'000);
     send(sp);
     const bool hold = never || follower.holding(engaged);

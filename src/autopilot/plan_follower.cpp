@@ -84,6 +84,15 @@ SetPositionTargetLocalNed PlanFollower::position_setpoint(const Eigen::Vector3d&
   return sp;
 }
 
+SetPositionTargetLocalNed PlanFollower::stop_setpoint() const noexcept {
+  SetPositionTargetLocalNed sp;
+  sp.type_mask = SetPositionTargetLocalNed::kVelocityYaw | SetPositionTargetLocalNed::kIgnoreYaw;
+  sp.coordinate_frame = mavlink::mav::kFrameLocalNed;
+  sp.target_system = static_cast<std::uint8_t>(params_.target_system);
+  sp.target_component = static_cast<std::uint8_t>(params_.target_component);
+  return sp;
+}
+
 SetPositionTargetLocalNed PlanFollower::setpoint(const Pose& now, bool engaged) const noexcept {
   SetPositionTargetLocalNed sp;
   if (!engaged) {

@@ -44,6 +44,9 @@ class PlanFollower {
   // (OFFBOARD/GUIDED) and its state is fresh; otherwise a hold at `now`
   // (the pilot's switch then finds the vehicle where it is).
   [[nodiscard]] mavlink::SetPositionTargetLocalNed setpoint(const Pose& now, bool engaged) const noexcept;
+  // No pose known yet: zero velocity, yaw ignored. It stops the vehicle
+  // wherever it is, where a position hold would send it to a made-up place.
+  [[nodiscard]] mavlink::SetPositionTargetLocalNed stop_setpoint() const noexcept;
   // Whether setpoint(now, engaged) is a hold rather than the plan's motion.
   [[nodiscard]] bool holding(bool engaged) const noexcept { return !engaged || !motion_; }
 
