@@ -20,6 +20,8 @@ target_sources(tgboa_app_lib PRIVATE demo_command.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_demo tgboa_world)
 # `tgboa sitl`: the simulated drone as its own process, camera over RTP, MAVLink (docs/sitl.md).
 target_sources(tgboa_app_lib PRIVATE sitl_command.cpp)
+# `tgboa keygen`: the key files of SRTP and MAVLink signing (docs/security.md).
+target_sources(tgboa_app_lib PRIVATE keygen_command.cpp)
 target_link_libraries(tgboa_app_lib PUBLIC tgboa_sitl)
 
 add_executable(tgboa main.cpp)

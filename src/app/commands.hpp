@@ -52,5 +52,6 @@ void add_send_command(CLI::App& app, CommandRegistry& registry);
 void add_bench_command(CLI::App& app, CommandRegistry& registry);
 void add_demo_command(CLI::App& app, CommandRegistry& registry);
 void add_sitl_command(CLI::App& app, CommandRegistry& registry);
+void add_keygen_command(CLI::App& app, CommandRegistry& registry);
 
 }  // namespace tgboa::app

@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   tgboa::app::add_bench_command(app, registry);
   tgboa::app::add_demo_command(app, registry);
   tgboa::app::add_sitl_command(app, registry);
+  tgboa::app::add_keygen_command(app, registry);
   // Further subcommands register here.
 
   // CLI11 reports a mistyped command as "A subcommand is required"; name it.

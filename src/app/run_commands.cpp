@@ -192,6 +192,8 @@ void add_live_command(CLI::App& app, CommandRegistry& registry) {
     std::string mavlink;
     std::vector<double> goal_ned_m;
     bool engage = false;
+    std::string srtp_key;
+    std::string mavlink_key;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("live", "Fly the pipeline on a live RTP stream (H.264 or JPEG over UDP)");
@@ -211,11 +213,18 @@ void add_live_command(CLI::App& app, CommandRegistry& registry) {
   sub->add_flag("--mavlink-engage", opt->engage,
                 "Arm and switch to OFFBOARD/GUIDED by itself (default: the pilot does; sets mavlink.engage)")
       ->needs(mavlink_opt);
+  sub->add_option("--srtp-key", opt->srtp_key,
+                  "Accept only SRTP authenticated with this key file (sets ingest.srtp_key_file; docs/security.md)");
+  sub->add_option("--mavlink-key", opt->mavlink_key,
+                  "Sign MAVLink and accept only frames signed with this 32-byte key file (sets mavlink.key_file)")
+      ->needs(mavlink_opt);
   add_output_options(sub, opt->out);
   registry.add(sub, [opt] {
     StopSignals::block();
     Profile profile = load_profile(opt->out.config);
     if (opt->engage) profile.mavlink.engage = true;
+    if (!opt->srtp_key.empty()) profile.ingest.srtp_key_file = opt->srtp_key;
+    if (!opt->mavlink_key.empty()) profile.mavlink.key_file = opt->mavlink_key;
     if (opt->codec == "jpeg") profile.ingest.codec = ingest::Codec::kJpeg;
     if (opt->codec == "h264") profile.ingest.codec = ingest::Codec::kH264;
     if (!opt->bind.empty()) profile.ingest.bind_address = opt->bind;
@@ -290,6 +299,8 @@ void add_send_command(CLI::App& app, CommandRegistry& registry) {
     double duration_s = 10.0;
     std::uint32_t seed = 1;
     int frames_per_layout = 90;
+    std::string srtp_cipher = "aes-128-icm";
+    std::string srtp_auth;
   };
   auto opt = std::make_shared<Options>();
   CLI::App* sub = app.add_subcommand("send", "Stream a synthetic obstacle scene over RTP (the loopback test sender)");
@@ -306,9 +317,26 @@ void add_send_command(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--seed", opt->seed, "Scene seed");
   sub->add_option("--frames-per-layout", opt->frames_per_layout, "Layout scene: frames before the next layout")
       ->check(CLI::Range(1, 1000000));
+  sub->add_option("--srtp-key", opt->sender.srtp_key_file, "Send SRTP with this key file (srtpenc; docs/security.md)");
+  sub->add_option("--srtp-cipher", opt->srtp_cipher, "SRTP cipher: aes-128-icm (default), aes-256-icm, aes-128-gcm, aes-256-gcm")
+      ->check(CLI::IsMember({"aes-128-icm", "aes-256-icm", "aes-128-gcm", "aes-256-gcm"}));
+  sub->add_option("--srtp-auth", opt->srtp_auth, "SRTP authentication: hmac-sha1-80 (default for ICM), hmac-sha1-32, null (GCM, its default)")
+      ->check(CLI::IsMember({"hmac-sha1-80", "hmac-sha1-32", "null"}));
   registry.add(sub, [opt] {
     StopSignals::block();
     ingest::RtpSenderParams params = opt->sender;
+    for (const auto& c : ingest::kSrtpCipherChoices) {
+      if (c.name == opt->srtp_cipher) params.srtp_cipher = c.value;
+    }
+    params.srtp_auth = ingest::srtp_is_gcm(params.srtp_cipher) ? ingest::SrtpAuth::kNull : ingest::SrtpAuth::kHmacSha1_80;
+    for (const auto& a : ingest::kSrtpAuthChoices) {
+      if (a.name == opt->srtp_auth) params.srtp_auth = a.value;
+    }
+    try {
+      params.validate();
+    } catch (const core::ConfigError& e) {
+      throw UsageError(std::string("--srtp-auth: ") + e.what());
+    }
     params.codec = opt->codec == "jpeg" ? ingest::Codec::kJpeg : ingest::Codec::kH264;
     const std::uint64_t frames =
         opt->frames > 0 ? opt->frames : static_cast<std::uint64_t>(std::llround(opt->duration_s * params.fps));

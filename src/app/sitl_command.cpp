@@ -1,5 +1,5 @@
 // tgboa sitl [--world FILE | --seed N] [--profile FILE] --rtp HOST:PORT --mavlink URL [--auto-offboard]
-//            [--time-limit S] [--out DIR] [--json] [--quiet]
+//            [--time-limit S] [--out DIR] [--json] [--quiet] [--srtp-key FILE] [--mavlink-key FILE]
 // The simulated drone as its own process, like PX4 SITL: camera frames out
 // over RTP, MAVLink in and out. Wiring only: profile, world, flags ->
 // sitl::SitlSettings -> sitl::run_sitl(); the summary is sitl's.
@@ -37,6 +37,8 @@ struct SitlOptions {
   std::string out;
   bool json_summary = false;
   bool quiet = false;
+  std::string srtp_key;
+  std::string mavlink_key;
 };
 
 // HOST:PORT, the port 1..65535; UsageError otherwise.
@@ -80,6 +82,11 @@ int run_sitl_command(const SitlOptions& opt) {
   s.render = profile.render;
   s.demo = profile.demo;
   s.sender.codec = ingest::Codec::kH264;
+  // The link's SRTP suite is the profile's (the receiver reads the same one).
+  s.sender.srtp_key_file = opt.srtp_key;
+  s.sender.srtp_cipher = profile.ingest.srtp_cipher;
+  s.sender.srtp_auth = profile.ingest.srtp_auth;
+  if (!opt.mavlink_key.empty()) s.autopilot.key_file = opt.mavlink_key;
   s.time_limit_s = opt.time_limit_s;
   s.cruise_speed_m_s = profile.reference.cruise_speed_m_s;
   // Before the flight, so the companion side can read the goal it flies to
@@ -146,6 +153,9 @@ void add_sitl_command(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--out", opt->out, "Write sitl.json and world.json into this directory");
   sub->add_flag("--json", opt->json_summary, "Print the summary as one JSON object on stdout");
   sub->add_flag("--quiet", opt->quiet, "No progress output");
+  sub->add_option("--srtp-key", opt->srtp_key, "Send the camera as SRTP with this key file (docs/security.md)");
+  sub->add_option("--mavlink-key", opt->mavlink_key,
+                  "Sign MAVLink and believe only frames signed with this key file (sets sitl.key_file)");
   registry.add(sub, [opt] { return run_sitl_command(*opt); });
 }
 

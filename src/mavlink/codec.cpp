@@ -1,5 +1,7 @@
 #include "tgboa/mavlink/codec.hpp"
 
+#include "tgboa/mavlink/signing.hpp"
+
 #include <algorithm>
 #include <cstring>
 
@@ -47,7 +49,7 @@ std::size_t Encoder::frame(std::uint32_t msgid, std::uint8_t crc_extra, const st
   while (n > 1 && payload[n - 1] == 0) --n;
   out[0] = kMagicV2;
   out[1] = static_cast<std::uint8_t>(n == 0 ? 1 : n);
-  out[2] = 0;  // incompat: unsigned
+  out[2] = signer_ != nullptr ? kIncompatSigned : 0;
   out[3] = 0;  // compat
   out[4] = seq_++;
   out[5] = sysid_;
@@ -64,7 +66,8 @@ std::size_t Encoder::frame(std::uint32_t msgid, std::uint8_t crc_extra, const st
   const std::uint16_t crc = frame_crc(out.data(), end, crc_extra);
   out[end] = static_cast<std::uint8_t>(crc);
   out[end + 1] = static_cast<std::uint8_t>(crc >> 8);
-  return end + kChecksumLength;
+  if (signer_ == nullptr) return end + kChecksumLength;
+  return end + kChecksumLength + sign_frame(*signer_, out.data(), end + kChecksumLength);
 }
 
 bool Parser::push(std::uint8_t byte) noexcept {
@@ -187,10 +190,20 @@ Parser::Outcome Parser::finish_v2() noexcept {
       track_sequence(frame_.sysid, frame_.compid, frame_.seq);
       return Outcome::kConsumed;
     }
-    if (!verifier_->verify(frame_)) {
-      ++stats_.bad_signature;
-      return Outcome::kConsumed;
+    switch (verifier_->verify(frame_)) {
+      case SignatureVerdict::kAccepted:
+        break;
+      case SignatureVerdict::kBadSignature:
+        ++stats_.bad_signature;
+        return Outcome::kConsumed;
+      case SignatureVerdict::kReplayed:
+        ++stats_.replayed;
+        return Outcome::kConsumed;
     }
+  } else if (verifier_ != nullptr && !verifier_->accept_unsigned(frame_)) {
+    // Not tracked: anyone can send an unsigned frame in the peer's name.
+    ++stats_.unsigned_dropped;
+    return Outcome::kConsumed;
   }
   track_sequence(frame_.sysid, frame_.compid, frame_.seq);
   return Outcome::kDelivered;

@@ -1,5 +1,7 @@
 #include "tgboa/sitl/autopilot_params.hpp"
 
+#include <string>
+
 #include <string_view>
 
 namespace tgboa::sitl {
@@ -16,6 +18,7 @@ struct RangeCheck {
     core::check_range(core::join_key("sitl", key), value, range, unit);
   }
   void flag(std::string_view, bool, std::string_view) const {}
+  void text(std::string_view, const std::string&, std::string_view) const {}
 };
 
 }  // namespace

@@ -280,11 +280,12 @@ TEST(MavlinkParser, V1FramesAreSkippedWholeAndCounted) {
 class FixedVerifier : public SignatureVerifier {
  public:
   explicit FixedVerifier(bool accept) : accept_(accept) {}
-  bool verify(const Frame& frame) noexcept override {
+  SignatureVerdict verify(const Frame& frame) noexcept override {
     ++calls;
     last_raw_length = frame.raw_length;
-    return accept_;
+    return accept_ ? SignatureVerdict::kAccepted : SignatureVerdict::kBadSignature;
   }
+  bool accept_unsigned(const Frame&) noexcept override { return true; }
   int calls = 0;
   std::size_t last_raw_length = 0;
 

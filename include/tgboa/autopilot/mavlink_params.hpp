@@ -4,6 +4,7 @@
 // `mavlink:`; docs/mavlink.md explains each against PX4's and ArduPilot's
 // parameters.
 #include <array>
+#include <string>
 
 #include "tgboa/core/config_error.hpp"
 #include "tgboa/core/params.hpp"
@@ -35,6 +36,9 @@ struct MavlinkParams {
   double approach_gain_1_s = 1.0;
   double pose_history_s = 2.0;
   bool engage = false;
+  std::string key_file;
+  int link_id = 0;
+  bool accept_unsigned_heartbeat = false;
 
   template <class V>
   void visit(V& v) {
@@ -59,6 +63,14 @@ struct MavlinkParams {
            "How far back the vehicle pose is kept to place a plan at its frame's capture time");
     v.flag("engage", engage,
            "Arm and switch the autopilot to OFFBOARD (PX4) / GUIDED (ArduPilot) by itself; off: the pilot does");
+    v.text("key_file", key_file,
+           "MAVLink 2 signing secret (32 bytes, hex or raw, a file readable only by its owner; `tgboa keygen "
+           "mavlink FILE`). Empty: unsigned, as before. Set: every frame sent is signed, and only frames signed "
+           "with this key and newer than the last from their (sysid, compid, link) are believed");
+    v.integer("link_id", link_id, {0, 255}, "", "Link id tgboa puts in its signatures (one per physical link)");
+    v.flag("accept_unsigned_heartbeat", accept_unsigned_heartbeat,
+           "With a key: still accept unsigned HEARTBEATs (the specification leaves unsigned acceptance to the "
+           "system); they only show the autopilot is there, never its mode or arming");
   }
   void validate() const {
     if (obstacle_rate_hz > 0.0 && 360.0 / obstacle_increment_deg > 72.0 + 1e-9) {

@@ -11,6 +11,7 @@
 #include <string>
 
 #include "tgboa/core/params.hpp"
+#include "tgboa/ingest/srtp_params.hpp"
 
 namespace tgboa::ingest {
 
@@ -45,6 +46,11 @@ struct IngestParams {
   int appsink_max_buffers = 2;
   int pull_timeout_ms = 20;
   bool convert_fallback = true;
+  std::string srtp_key_file;
+  SrtpCipher srtp_cipher = SrtpCipher::kAes128Icm;
+  SrtpAuth srtp_auth = SrtpAuth::kHmacSha1_80;
+  int srtp_replay_window = 1024;
+  int srtp_max_streams = 16;
 
   template <class V>
   void visit(V& v) {
@@ -103,6 +109,21 @@ struct IngestParams {
     v.flag("convert_fallback", convert_fallback,
            "Allow a videoconvert (passthrough for planar YUV/GRAY8, converting only other formats to planar YUV) "
            "so an unusual decoder output still yields a Y plane");
+    v.text("srtp_key_file", srtp_key_file,
+           "SRTP master key + salt (RFC 3711) for live RTP, in a file readable only by its owner (hex or raw; "
+           "`tgboa keygen srtp FILE`). Empty: plain RTP. Set: every packet is authenticated by srtpdec before the "
+           "RTP gate and the jitter buffer; failures and replays are dropped and counted");
+    v.choice("srtp_cipher", srtp_cipher, kSrtpCipherChoices,
+             "SRTP cipher; the key file holds 30 (aes-128-icm), 46 (aes-256-icm), 28 (aes-128-gcm) or 44 "
+             "(aes-256-gcm) bytes. Must match the sender");
+    v.choice("srtp_auth", srtp_auth, kSrtpAuthChoices,
+             "SRTP authentication tag: hmac-sha1-80 (RFC 3711 default), hmac-sha1-32; null only with GCM");
+    v.integer("srtp_replay_window", srtp_replay_window, {64, 32768}, "packets",
+              "srtpdec's replay window: a packet older than the newest authenticated one by more than this, or "
+              "one already seen within it, is a replay");
+    v.integer("srtp_max_streams", srtp_max_streams, {1, 1024}, "SSRCs",
+              "Most SSRCs srtpdec keeps a crypto context for in one run; packets of further SSRCs are dropped "
+              "unauthenticated (srtp_streams_refused), so a flood of forged SSRCs cannot grow memory");
   }
 
   void validate() const {
@@ -110,6 +131,7 @@ struct IngestParams {
     if (codec == Codec::kH264 && h264_payload_type < 96) {
       throw core::ConfigError("ingest.h264_payload_type", "H.264 uses a dynamic payload type (96..127)");
     }
+    validate_srtp("ingest", srtp_cipher, srtp_auth);
   }
 };
 

@@ -22,6 +22,9 @@ struct RtpSenderParams {
   int mtu_bytes = 1400;
   bool ntp_extension = true;
   int ntp_extension_id = 1;
+  std::string srtp_key_file;
+  SrtpCipher srtp_cipher = SrtpCipher::kAes128Icm;
+  SrtpAuth srtp_auth = SrtpAuth::kHmacSha1_80;
 
   template <class V>
   void visit(V& v) {
@@ -38,9 +41,13 @@ struct RtpSenderParams {
     v.integer("mtu_bytes", mtu_bytes, {256, 65000}, "B", "Largest RTP packet");
     v.flag("ntp_extension", ntp_extension, "Stamp each frame's capture time in the RFC 6051 NTP-64 extension");
     v.integer("ntp_extension_id", ntp_extension_id, {1, 14}, "", "Header extension id (extmap-N)");
+    v.text("srtp_key_file", srtp_key_file, "SRTP master key + salt file (srtpenc); empty: plain RTP");
+    v.choice("srtp_cipher", srtp_cipher, kSrtpCipherChoices, "SRTP cipher (must match the receiver)");
+    v.choice("srtp_auth", srtp_auth, kSrtpAuthChoices, "SRTP authentication (must match the receiver)");
   }
   void validate() const {
     if (host.empty()) throw core::ConfigError("sender.host", "must not be empty");
+    validate_srtp("sender", srtp_cipher, srtp_auth);
   }
 };
 

@@ -20,6 +20,8 @@
 
 namespace tgboa::mavlink {
 
+class Signer;  // signing.hpp
+
 inline constexpr std::uint8_t kMagicV2 = 0xFD;
 inline constexpr std::uint8_t kMagicV1 = 0xFE;
 inline constexpr std::size_t kHeaderLength = 10;  // magic .. msgid
@@ -79,6 +81,12 @@ class Encoder {
   std::size_t frame(std::uint32_t msgid, std::uint8_t crc_extra, const std::uint8_t* payload,
                     std::size_t payload_length, std::array<std::uint8_t, kMaxFrameLength>& out) noexcept;
 
+  // Sign every frame from now on (nullptr: unsigned again). The signer must
+  // outlive the encoder's use of it. A signed frame has incompat flag 0x01
+  // (part of the CRC) and 13 more bytes (signing.hpp).
+  void set_signer(Signer* signer) noexcept { signer_ = signer; }
+  [[nodiscard]] bool signing() const noexcept { return signer_ != nullptr; }
+
   [[nodiscard]] std::uint8_t sysid() const noexcept { return sysid_; }
   [[nodiscard]] std::uint8_t compid() const noexcept { return compid_; }
   [[nodiscard]] std::uint8_t next_seq() const noexcept { return seq_; }
@@ -87,6 +95,7 @@ class Encoder {
   std::uint8_t sysid_;
   std::uint8_t compid_;
   std::uint8_t seq_ = 0;
+  Signer* signer_ = nullptr;
 };
 
 // Per-link counters. Every byte that arrives ends in exactly one of: a
@@ -127,6 +136,8 @@ struct ParserStats {
   std::uint64_t v1_frames = 0;
   std::uint64_t signed_dropped = 0;   // signed, CRC good, and no verifier configured: dropped whole
   std::uint64_t bad_signature = 0;    // signed, CRC good, rejected by the verifier: dropped whole
+  std::uint64_t replayed = 0;         // signed with the key, timestamp too old for its stream: dropped whole
+  std::uint64_t unsigned_dropped = 0; // unsigned while a verifier requires signing (and refuses it): dropped whole
   std::uint64_t unknown_incompat = 0; // incompat flags other than signing: rejected, rescanned
   std::uint64_t sequence_gaps = 0;    // frames missing by sequence number, summed over peers
   std::uint64_t peers_overflow = 0;   // frames from more peers than the table holds (gaps not tracked)
@@ -144,13 +155,24 @@ struct PeerStats {
   std::uint8_t last_seq = 0;
 };
 
-// Verifies a signed frame (MAVLink 2 signing, configured later); the parser
-// drops signed frames when none is set.
+// What a SignatureVerifier says of a signed frame whose CRC is good.
+enum class SignatureVerdict : std::uint8_t {
+  kAccepted,      // delivered
+  kBadSignature,  // not signed with the key: ParserStats::bad_signature
+  kReplayed,      // signed with the key, but not newer than its stream allows: ParserStats::replayed
+};
+
+// MAVLink 2 signing policy for a Parser (SigningVerifier in signing.hpp is
+// the implementation). With one set, signed frames are verified and
+// unsigned frames are delivered only when accept_unsigned() says so.
+// Called from the parser's thread, never allocates or throws.
 class SignatureVerifier {
  public:
   virtual ~SignatureVerifier() = default;
   // frame.raw holds the whole frame including its signature.
-  [[nodiscard]] virtual bool verify(const Frame& frame) noexcept = 0;
+  [[nodiscard]] virtual SignatureVerdict verify(const Frame& frame) noexcept = 0;
+  // An unsigned frame (CRC good, known id) while signing is required.
+  [[nodiscard]] virtual bool accept_unsigned(const Frame& frame) noexcept = 0;
 };
 
 // The stream parser. Its state is fixed arrays (no std::vector or string,

@@ -8,6 +8,7 @@
 // naming the key, "sitl." prefixed), then passed around const.
 
 #include <cstdint>
+#include <string>
 
 #include "tgboa/core/params.hpp"
 
@@ -30,6 +31,9 @@ struct AutopilotParams {
   double position_rate_hz = 50.0;
   double attitude_rate_hz = 50.0;
   double odometry_rate_hz = 30.0;
+  std::string key_file;
+  int link_id = 0;
+  bool accept_unsigned_heartbeat = false;
 
   template <class V>
   void visit(V& v) {
@@ -60,6 +64,13 @@ struct AutopilotParams {
     v.real("position_rate_hz", position_rate_hz, {0.1, 1000.0}, "Hz", "LOCAL_POSITION_NED rate");
     v.real("attitude_rate_hz", attitude_rate_hz, {0.1, 1000.0}, "Hz", "ATTITUDE rate");
     v.real("odometry_rate_hz", odometry_rate_hz, {0.1, 1000.0}, "Hz", "ODOMETRY rate");
+    v.text("key_file", key_file,
+           "MAVLink 2 signing secret of the simulated autopilot (`tgboa sitl --mavlink-key`): it signs what it "
+           "sends and ignores, and counts, every frame not signed with this key or not newer than the last of "
+           "its stream. Empty: unsigned");
+    v.integer("link_id", link_id, {0, 255}, "", "Link id the simulated autopilot puts in its signatures");
+    v.flag("accept_unsigned_heartbeat", accept_unsigned_heartbeat,
+           "With a key: still accept unsigned HEARTBEATs from the companion (never its setpoints or commands)");
   }
 
   // Throws core::ConfigError ("sitl.<key>") for a value out of its range.
