@@ -15,6 +15,11 @@ function(tgboa_add_test name)
     set(serial TRUE)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABELS}" RUN_SERIAL ${serial})
+  # The TSan pass runs the threaded tests only (tools/test: -L 'pipeline|integration'), so it builds only
+  # these binaries (target threaded_tests), not the whole tree.
+  if("integration" IN_LIST T_LABELS OR "pipeline" IN_LIST T_LABELS)
+    set_property(GLOBAL APPEND PROPERTY TGBOA_THREADED_TESTS ${name})
+  endif()
 endfunction()
 
 add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp
@@ -121,3 +126,7 @@ add_dependencies(live_mavlink_test tgboa)
 tgboa_add_test(view_test SOURCES view/ground_view_test.cpp
                LIBS tgboa_view tgboa_ingest tgboa_alloc_counter tgboa_test_support LABELS integration)
 add_dependencies(view_test tgboa)
+
+# Every binary of the threaded tests and the CLI they start (tools/test's TSan pass builds this target).
+get_property(tgboa_threaded_tests GLOBAL PROPERTY TGBOA_THREADED_TESTS)
+add_custom_target(threaded_tests DEPENDS ${tgboa_threaded_tests} tgboa)
