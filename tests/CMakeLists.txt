@@ -31,7 +31,7 @@ target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests
 # only into binaries that measure allocations.
 
 tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_test.cpp core/spsc_ring_test.cpp
-               core/pacer_test.cpp core/printable_test.cpp LIBS tgboa_core LABELS unit)
+               core/pacer_test.cpp core/printable_test.cpp core/key_file_test.cpp LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
                vision/correlator_test.cpp vision/gray_view_of_test.cpp LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS}
                tgboa_bench LABELS unit)
@@ -66,6 +66,9 @@ add_dependencies(simulate_cli_test tgboa)
 # `tgboa params --config` on the profile corpus: accepted, or one printable line and exit 2.
 tgboa_add_test(params_cli_test SOURCES app/params_cli_test.cpp LABELS cli)
 add_dependencies(params_cli_test tgboa)
+# `tgboa keygen`: key files for --srtp-key / --mavlink-key (mode, length, no accidental replacement).
+tgboa_add_test(keygen_cli_test SOURCES app/keygen_cli_test.cpp LIBS tgboa_core LABELS cli)
+add_dependencies(keygen_cli_test tgboa)
 # The ingest -> pipeline adapter (src/sources) on a short recorded file.
 tgboa_add_test(sources_test SOURCES sources/video_frame_source_test.cpp LIBS tgboa_sources LABELS unit)
 tgboa_add_test(ingest_test SOURCES ingest/rtp_loopback_test.cpp ingest/file_source_test.cpp
