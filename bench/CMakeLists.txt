@@ -13,3 +13,7 @@ target_link_libraries(control_bench PRIVATE tgboa_plan tgboa_control tgboa_dynam
 # One hop of core::SpscRing between two threads (ping-pong), as the pipeline's stages use it.
 add_executable(ring_bench ring_bench.cpp)
 target_link_libraries(ring_bench PRIVATE tgboa_core tgboa_alloc_counter benchmark::benchmark)
+
+# MAVLink 2 signing: one SET_POSITION_TARGET_LOCAL_NED encoded and parsed, unsigned vs signed and verified.
+add_executable(signing_bench signing_bench.cpp)
+target_link_libraries(signing_bench PRIVATE tgboa_mavlink tgboa_alloc_counter benchmark::benchmark)

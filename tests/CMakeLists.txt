@@ -97,9 +97,11 @@ tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp demo/world_stats_tes
 tgboa_add_test(demo_flight_test SOURCES demo/closed_loop_flight_test.cpp
                LIBS tgboa_app_lib nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(demo_flight_test tgboa)
-# The MAVLink 2 codec (src/mavlink): CRC, messages (CRC_EXTRA from the XML rule), framing, the stream parser.
-tgboa_add_test(mavlink_codec_test SOURCES mavlink/codec_test.cpp mavlink/messages_test.cpp LIBS tgboa_mavlink
-               LABELS unit)
+# The MAVLink 2 codec (src/mavlink): CRC, messages (CRC_EXTRA from the XML rule), framing, the stream parser,
+# signing. OpenSSL's libcrypto is the independent SHA-256 the signatures are checked against (tests only).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+tgboa_add_test(mavlink_codec_test SOURCES mavlink/codec_test.cpp mavlink/messages_test.cpp mavlink/signing_test.cpp
+               LIBS tgboa_mavlink OpenSSL::Crypto LABELS unit)
 # The transports on loopback and a pseudo-terminal pair.
 tgboa_add_test(mavlink_link_test SOURCES mavlink/link_test.cpp LIBS tgboa_mavlink_link LABELS unit)
 # The codec against an independent MAVLink implementation: node-mavlink, pinned in tests/mavlink/peer

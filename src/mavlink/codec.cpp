@@ -200,10 +200,15 @@ Parser::Outcome Parser::finish_v2() noexcept {
         ++stats_.replayed;
         return Outcome::kConsumed;
     }
-  } else if (verifier_ != nullptr && !verifier_->accept_unsigned(frame_)) {
-    // Not tracked: anyone can send an unsigned frame in the peer's name.
-    ++stats_.unsigned_dropped;
-    return Outcome::kConsumed;
+  } else if (verifier_ != nullptr) {
+    // Not tracked, even when let through: anyone can send an unsigned frame
+    // in the peer's name, and its sequence numbers would make gaps of the
+    // signed stream's.
+    if (!verifier_->accept_unsigned(frame_)) {
+      ++stats_.unsigned_dropped;
+      return Outcome::kConsumed;
+    }
+    return Outcome::kDelivered;
   }
   track_sequence(frame_.sysid, frame_.compid, frame_.seq);
   return Outcome::kDelivered;

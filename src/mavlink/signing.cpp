@@ -2,6 +2,7 @@
 
 #include <sodium.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 
@@ -21,6 +22,15 @@ std::uint64_t get_u48(const std::uint8_t* in) noexcept {
 
 }  // namespace
 
+bool take_secret_key(std::vector<std::uint8_t>& bytes, SecretKey& key) noexcept {
+  const bool ok = bytes.size() == key.size();
+  if (ok) std::memcpy(key.data(), bytes.data(), key.size());
+  if (!bytes.empty()) sodium_memzero(bytes.data(), bytes.size());
+  return ok;
+}
+
+void wipe_secret_key(SecretKey& key) noexcept { sodium_memzero(key.data(), key.size()); }
+
 std::uint64_t signing_clock_now() noexcept {
   const auto since_unix = std::chrono::system_clock::now().time_since_epoch();
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(since_unix).count();
@@ -31,6 +41,11 @@ std::uint64_t signing_clock_now() noexcept {
 
 std::array<std::uint8_t, 6> signature48(const SecretKey& key, const std::uint8_t* frame, std::size_t frame_length,
                                         std::uint8_t link_id, std::uint64_t timestamp) noexcept {
+  // libsodium wants sodium_init() before any other call; once per process
+  // (a magic static, so any thread may be first). It cannot fail where
+  // SHA-256 is concerned (-1 only when no entropy source exists, which the
+  // hash does not use).
+  [[maybe_unused]] static const int sodium_ready = sodium_init();
   std::uint8_t tail[7];
   tail[0] = link_id;
   put_u48(tail + 1, timestamp);
@@ -43,7 +58,10 @@ std::array<std::uint8_t, 6> signature48(const SecretKey& key, const std::uint8_t
   crypto_hash_sha256_final(&state, digest);
   std::array<std::uint8_t, 6> out{};
   std::memcpy(out.data(), digest, out.size());
+  // The state holds the key's compression; the digest's other 208 bits are
+  // never sent, so neither outlives the call on the stack.
   sodium_memzero(&state, sizeof state);
+  sodium_memzero(digest, sizeof digest);
   return out;
 }
 
@@ -59,14 +77,19 @@ std::size_t sign_frame(Signer& signer, std::uint8_t* frame, std::size_t length) 
 Signer::Signer(const SecretKey& key, std::uint8_t link_id, Clock clock) noexcept
     : key_(key), link_id_(link_id), clock_(clock) {}
 
+Signer::~Signer() { sodium_memzero(key_.data(), key_.size()); }
+
 std::uint64_t Signer::next_timestamp() noexcept {
   const std::uint64_t now = clock_();
   std::uint64_t last = last_.load(std::memory_order_relaxed);
   std::uint64_t next = 0;
   do {
-    next = now > last ? now : last + 1;
+    // At the 48-bit end (a peer holding the key pushed the local time there)
+    // it stays at the end rather than wrap to 0: a wrapped timestamp would
+    // read as the oldest possible and mislead every check downstream.
+    next = now > last ? now : std::min(last + 1, kTimestampMask);
   } while (!last_.compare_exchange_weak(last, next, std::memory_order_relaxed));
-  return next & kTimestampMask;
+  return next;
 }
 
 std::uint64_t Signer::local_timestamp() const noexcept {

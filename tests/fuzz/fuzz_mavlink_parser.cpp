@@ -12,6 +12,15 @@
 // Signed frames go through a verifier that accepts odd link ids, so both
 // its answers are reached. Decoding every delivered message runs under UBSan
 // in the fuzz build (floats come out finite, infinite or NaN: all valid).
+//
+// A third parser has the real SigningVerifier (key kFuzzKey, bytes 0..31;
+// clock 0, so the first frame of a stream is never stale and later ones are
+// judged by what was accepted; unsigned HEARTBEATs allowed), fed in the
+// same chunks. The corpus holds frames signed with that key (signed-*), so
+// mutations reach the signature, replay and stream-table paths. Traps on a
+// delivered signed frame whose signature does not match the key or whose
+// timestamp is not newer than its stream's last delivered one, a delivered
+// unsigned frame that is not a HEARTBEAT, and on any byte unaccounted for.
 
 #include <array>
 #include <cstddef>
@@ -20,6 +29,7 @@
 
 #include "tgboa/mavlink/codec.hpp"
 #include "tgboa/mavlink/messages.hpp"
+#include "tgboa/mavlink/signing.hpp"
 
 namespace {
 
@@ -27,12 +37,62 @@ using namespace tgboa::mavlink;
 
 class OddLinkVerifier : public SignatureVerifier {
  public:
-  bool verify(const Frame& frame) noexcept override {
+  SignatureVerdict verify(const Frame& frame) noexcept override {
     if (!frame.is_signed || frame.raw_length != kHeaderLength + frame.payload_length + kChecksumLength + kSignatureLength) {
       __builtin_trap();
     }
-    return (frame.signature[0] & 1) != 0;
+    if ((frame.signature[0] & 1) != 0) return SignatureVerdict::kAccepted;
+    return (frame.signature[0] & 2) != 0 ? SignatureVerdict::kReplayed : SignatureVerdict::kBadSignature;
   }
+  // No verifier lets unsigned frames through unless asked; this one does, so
+  // the unsigned paths of the other targets' checks stay reached.
+  bool accept_unsigned(const Frame& frame) noexcept override {
+    if (frame.is_signed) __builtin_trap();
+    return true;
+  }
+};
+
+constexpr SecretKey kFuzzKey = [] {
+  SecretKey k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(i);
+  return k;
+}();
+
+std::uint64_t zero_clock() noexcept { return 0; }
+
+// What the SigningVerifier's parser delivered must be what it promises.
+class SignedChecks {
+ public:
+  void check(const Frame& f) noexcept {
+    if (!f.is_signed) {
+      if (!f.is<Heartbeat>()) __builtin_trap();
+      return;
+    }
+    const std::size_t signed_length = f.raw_length - kSignatureLength;
+    const std::uint8_t* tail = f.raw.data() + signed_length;
+    std::uint64_t t = 0;
+    for (int i = 5; i >= 0; --i) t = (t << 8) | tail[1 + i];
+    const auto sig = signature48(kFuzzKey, f.raw.data(), signed_length, tail[0], t);
+    if (std::memcmp(sig.data(), tail + 7, sig.size()) != 0) __builtin_trap();
+    for (std::size_t i = 0; i < count_; ++i) {
+      Stream& s = streams_[i];
+      if (s.sysid == f.sysid && s.compid == f.compid && s.link == tail[0]) {
+        if (t <= s.last) __builtin_trap();
+        s.last = t;
+        return;
+      }
+    }
+    if (count_ == streams_.size()) __builtin_trap();  // the verifier's table holds no more
+    streams_[count_++] = Stream{f.sysid, f.compid, tail[0], t};
+  }
+
+ private:
+  struct Stream {
+    std::uint8_t sysid, compid, link;
+    std::uint64_t last;
+  };
+  std::array<Stream, SigningVerifier::kMaxStreams> streams_{};
+  std::size_t count_ = 0;
 };
 
 void check_accounting(const Parser& p) {
@@ -110,6 +170,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   Parser chunked;
   chunked.set_verifier(&verifier);
   Digest chunked_digest;
+  Signer local(kFuzzKey, 0, &zero_clock);
+  SigningVerifier signing(local, true);
+  Parser verified;
+  verified.set_verifier(&signing);
+  SignedChecks signed_checks;
   std::size_t at = 0;
   while (at < n) {
     state = state * 1664525U + 1013904223U;
@@ -119,9 +184,21 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       check_frame(f);
       chunked_digest.add(f);
     });
+    verified.feed(stream + at, chunk, [&](const Frame& f) {
+      check_frame(f);
+      signed_checks.check(f);
+    });
     at += chunk;
     check_accounting(chunked);
+    check_accounting(verified);
   }
+  // The verifier's own counts and the parser's agree.
+  const SigningStats& ss = signing.stats();
+  const ParserStats& vs = verified.stats();
+  if (ss.bad_signature != vs.bad_signature) __builtin_trap();
+  if (ss.replayed + ss.stale_new_stream + ss.streams_full != vs.replayed) __builtin_trap();
+  if (ss.unsigned_rejected != vs.unsigned_dropped) __builtin_trap();
+  if (ss.accepted + ss.unsigned_accepted != vs.frames) __builtin_trap();
 
   Parser bytewise;
   bytewise.set_verifier(&verifier);

@@ -136,7 +136,7 @@ struct ParserStats {
   std::uint64_t v1_frames = 0;
   std::uint64_t signed_dropped = 0;   // signed, CRC good, and no verifier configured: dropped whole
   std::uint64_t bad_signature = 0;    // signed, CRC good, rejected by the verifier: dropped whole
-  std::uint64_t replayed = 0;         // signed with the key, timestamp too old for its stream: dropped whole
+  std::uint64_t replayed = 0;         // signed with the key, refused for its timestamp (or a full stream table): dropped whole
   std::uint64_t unsigned_dropped = 0; // unsigned while a verifier requires signing (and refuses it): dropped whole
   std::uint64_t unknown_incompat = 0; // incompat flags other than signing: rejected, rescanned
   std::uint64_t sequence_gaps = 0;    // frames missing by sequence number, summed over peers
@@ -145,7 +145,8 @@ struct ParserStats {
 
 // Sequence tracking for one (sysid, compid), over every frame consumed whole
 // (delivered, v1, unknown id, signed without a verifier) but one whose
-// signature the verifier rejected (it may not be that peer's). A gap is
+// signature the verifier rejected or refused (it may not be that peer's),
+// and, with a verifier, but an unsigned one (anyone can send it). A gap is
 // (seq - last_seq - 1) mod 256, so a repeated sequence number counts 255.
 struct PeerStats {
   std::uint8_t sysid = 0;

@@ -26,6 +26,7 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <vector>
 
 #include "tgboa/mavlink/codec.hpp"
 
@@ -40,6 +41,13 @@ inline constexpr std::uint64_t kSigningEpochUnixS = 1420070400;
 // the first frame of a new stream may be.
 inline constexpr std::uint64_t kNewStreamMaxAge = 6'000'000;
 inline constexpr std::uint64_t kTimestampMask = (std::uint64_t{1} << 48) - 1;
+
+// The key out of a key file's bytes (core::read_key_file): false unless
+// there are exactly kSecretKeyLength. The bytes are zeroed either way, so
+// the only copy left is the one the Signer keeps (and zeroes).
+[[nodiscard]] bool take_secret_key(std::vector<std::uint8_t>& bytes, SecretKey& key) noexcept;
+// Zeroes a key copy that is done with (a store the compiler may not drop).
+void wipe_secret_key(SecretKey& key) noexcept;
 
 // The system clock in signing units (10 us since 2015-01-01); 0 when the
 // clock is before 2015 (unset).
@@ -64,9 +72,14 @@ class Signer {
   // clock: the signing-unit clock (signing_clock_now by default; tests give a fixed one).
   using Clock = std::uint64_t (*)() noexcept;
   Signer(const SecretKey& key, std::uint8_t link_id, Clock clock = &signing_clock_now) noexcept;
+  // Zeroes the key: a core dump or a reused page after the run shows no secret.
+  ~Signer();
+  Signer(const Signer&) = delete;
+  Signer& operator=(const Signer&) = delete;
 
   // The next timestamp: max(clock, last + 1), so every frame this signer
-  // signs carries a strictly larger one. Any thread.
+  // signs carries a strictly larger one (until the 48-bit end, 2104 or a
+  // keyholder's bogus timestamp, where it stays). Any thread.
   [[nodiscard]] std::uint64_t next_timestamp() noexcept;
   // The local timestamp: the larger of the clock and the last timestamp
   // used or observed. Any thread.
@@ -95,6 +108,11 @@ struct SigningStats {
   std::uint64_t unsigned_rejected = 0; // unsigned frames dropped
 };
 
+// Verdicts: kBadSignature for a signature that does not match; kReplayed
+// for a good signature refused for its timestamp (not newer than its
+// stream's last, or a new stream over a minute behind) or for a new stream
+// when the table is full (stats() tells the three apart). Streams are never
+// forgotten: only a holder of the key can add one.
 class SigningVerifier final : public SignatureVerifier {
  public:
   static constexpr std::size_t kMaxStreams = 32;
