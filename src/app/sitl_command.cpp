@@ -16,6 +16,7 @@
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
 #include "tgboa/autopilot/frames.hpp"
+#include "tgboa/core/key_file.hpp"
 #include "tgboa/demo/world_json.hpp"
 #include "tgboa/mavlink/link.hpp"
 #include "tgboa/sitl/sitl_runner.hpp"
@@ -86,6 +87,12 @@ int run_sitl_command(const SitlOptions& opt) {
   s.sender.srtp_key_file = opt.srtp_key;
   s.sender.srtp_cipher = profile.ingest.srtp_cipher;
   s.sender.srtp_auth = profile.ingest.srtp_auth;
+  // The camera thread opens the sender (and reads the key) only once the
+  // flight runs; read it here too, so a bad key file is the one line printed (exit 2).
+  if (!s.sender.srtp_key_file.empty()) {
+    (void)core::read_key_file(s.sender.srtp_key_file, ingest::srtp_master_length_bytes(s.sender.srtp_cipher),
+                              "--srtp-key");
+  }
   if (!opt.mavlink_key.empty()) s.autopilot.key_file = opt.mavlink_key;
   s.time_limit_s = opt.time_limit_s;
   s.cruise_speed_m_s = profile.reference.cruise_speed_m_s;

@@ -20,7 +20,9 @@ namespace {
 const char* package_of(std::string_view factory) {
   if (factory == "avdec_h264") return "gstreamer1.0-libav";
   if (factory == "x264enc") return "gstreamer1.0-plugins-ugly";
-  if (factory == "h264parse" || factory == "jpegparse" || factory == "rtphdrextntp64") return "gstreamer1.0-plugins-bad";
+  if (factory == "h264parse" || factory == "jpegparse" || factory == "rtphdrextntp64" ||
+      factory == "srtpdec" || factory == "srtpenc")
+    return "gstreamer1.0-plugins-bad";
   if (factory == "appsink" || factory == "appsrc" || factory == "videoconvert" || factory == "videotestsrc" ||
       factory == "decodebin")
     return "gstreamer1.0-plugins-base";

@@ -4,11 +4,14 @@
 #include <gst/rtp/rtp.h>
 #include <gst/video/video.h>
 
+#include <algorithm>
 #include <cstring>
 #include <utility>
+#include <vector>
 
 #include "gst_support.hpp"
 #include "tgboa/core/config_error.hpp"
+#include "tgboa/core/key_file.hpp"
 #include "tgboa/ingest/ntp_time.hpp"
 
 namespace tgboa::ingest {
@@ -53,6 +56,12 @@ RtpSender::~RtpSender() = default;
 RtpSender RtpSender::open(const RtpSenderParams& params) {
   params.validate();
   if (params.port < 1 || params.port > 65535) throw core::ConfigError("sender.port", "out of range [1, 65535]");
+  // Read first, so a bad key file fails before any element exists.
+  std::vector<std::uint8_t> key;
+  if (!params.srtp_key_file.empty()) {
+    key = core::read_key_file(params.srtp_key_file, srtp_master_length_bytes(params.srtp_cipher),
+                              "sender.srtp_key_file");
+  }
   auto impl = std::make_unique<Impl>();
   Impl& s = *impl;
   s.params = params;
@@ -97,9 +106,31 @@ RtpSender RtpSender::open(const RtpSenderParams& params) {
   GstElement* sink = s.add("udpsink", "udpsink");
   g_object_set(sink, "host", params.host.c_str(), "port", params.port, "sync", FALSE, "async", FALSE, nullptr);
 
-  if (!gst_element_link_many(s.appsrc, encoder, pay, sink, nullptr)) {
-    throw core::ConfigError("sender", "cannot link the sender pipeline");
+  bool linked = gst_element_link_many(s.appsrc, encoder, pay, nullptr) != FALSE;
+  if (key.empty()) {
+    linked = linked && gst_element_link(pay, sink) != FALSE;
+  } else {
+    GstElement* srtpenc = s.add("srtpenc", "srtpenc");
+    GstBuffer* key_buffer = gst_buffer_new_memdup(key.data(), key.size());
+    std::fill(key.begin(), key.end(), std::uint8_t{0});  // srtpenc keeps its own copy
+    g_object_set(srtpenc, "key", key_buffer, nullptr);
+    gst_buffer_unref(key_buffer);
+    // One suite for RTP and RTCP, as the receiver's request-key answers.
+    for (const auto& c : kSrtpCipherChoices) {
+      if (c.value != params.srtp_cipher) continue;
+      gst_util_set_object_arg(G_OBJECT(srtpenc), "rtp-cipher", c.name.data());
+      gst_util_set_object_arg(G_OBJECT(srtpenc), "rtcp-cipher", c.name.data());
+    }
+    for (const auto& a : kSrtpAuthChoices) {
+      if (a.value != params.srtp_auth) continue;
+      gst_util_set_object_arg(G_OBJECT(srtpenc), "rtp-auth", a.name.data());
+      gst_util_set_object_arg(G_OBJECT(srtpenc), "rtcp-auth", a.name.data());
+    }
+    // By pad name: requesting rtp_sink_0 creates rtp_src_0, and the RTCP pads stay unused.
+    linked = linked && gst_element_link_pads(pay, "src", srtpenc, "rtp_sink_0") != FALSE &&
+             gst_element_link_pads(srtpenc, "rtp_src_0", sink, "sink") != FALSE;
   }
+  if (!linked) throw core::ConfigError("sender", "cannot link the sender pipeline");
   if (gst_element_set_state(s.pipeline, GST_STATE_PLAYING) == GST_STATE_CHANGE_FAILURE) {
     const std::string why = detail::pending_error(s.bus);
     throw core::ConfigError("sender", "cannot start: " + (why.empty() ? std::string("state change failed") : why));

@@ -4,15 +4,17 @@
 #include <gst/rtp/rtp.h>
 #include <gst/video/video.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
 #include <utility>
+#include <vector>
 
 #include "gst_support.hpp"
 #include "tgboa/core/config_error.hpp"
-
+#include "tgboa/core/key_file.hpp"
 
 namespace tgboa::ingest {
 
@@ -51,6 +53,108 @@ bool opens_h264_key_frame(const guint8* payload, guint size_bytes) noexcept {
   if (type == kFuA) return size_bytes >= 2 && (payload[1] & 0x80) != 0 && (payload[1] & 0x1f) == kSps;
   return false;
 }
+
+template <class E, std::size_t N>
+const char* choice_name(const std::array<core::Choice<E>, N>& choices, E value) noexcept {
+  for (const auto& c : choices) {
+    if (c.value == value) return c.name.data();  // the tables' names are literals: NUL-terminated
+  }
+  return "";
+}
+
+// libsrtp's replay database (srtp_rdbx_t) as seen from outside: the highest
+// authenticated packet index (ROC << 16 | seq) of one SSRC and a bitmap of
+// the window below it. Updated only with packets srtpdec authenticated, in
+// its order, so it says what libsrtp's own check would say about the next
+// packet: srtp_rdbx_estimate_index, srtp_rdbx_check and srtp_rdbx_add_index
+// of libsrtp 2 reimplemented over a slice of a preallocated bit array.
+class SrtpReplayView {
+ public:
+  // libsrtp rounds the window up to whole 32-bit words (bitvector_alloc).
+  static int window_bits(int replay_window) noexcept { return (replay_window + 31) / 32 * 32; }
+
+  void attach(std::uint32_t* words, int bits) noexcept {
+    words_ = words;
+    bits_ = bits;
+  }
+  void reset(guint32 ssrc) noexcept {
+    ssrc_ = ssrc;
+    index_ = 0;
+    std::fill(words_, words_ + bits_ / 32, 0U);
+  }
+  [[nodiscard]] guint32 ssrc() const noexcept { return ssrc_; }
+
+  // libsrtp: a packet at or below the window, or one already in it, fails
+  // with replay_old / replay_fail before its tag is checked.
+  [[nodiscard]] bool is_replay(guint16 seq) const noexcept {
+    std::uint64_t guess = 0;
+    const std::int64_t delta = estimate(seq, &guess);
+    if (delta > 0) return false;
+    if (bits_ - 1 + delta < 0) return true;
+    return bit(guess);
+  }
+
+  void add(guint16 seq) noexcept {
+    std::uint64_t guess = 0;
+    const std::int64_t delta = estimate(seq, &guess);
+    if (delta > 0) {
+      if (delta >= bits_) {
+        std::fill(words_, words_ + bits_ / 32, 0U);
+      } else {
+        for (std::int64_t i = 1; i <= delta; ++i) clear(index_ + static_cast<std::uint64_t>(i));
+      }
+      index_ = guess;
+      set(guess);
+    } else if (bits_ - 1 + delta >= 0) {
+      set(guess);
+    }
+  }
+
+ private:
+  // srtp_rdbx_estimate_index / srtp_index_guess: the packet's index from its
+  // 16-bit sequence number and the highest index, and its distance above it.
+  std::int64_t estimate(guint16 seq, std::uint64_t* guess) const noexcept {
+    constexpr std::int64_t kMedian = 1 << 15;
+    constexpr std::int64_t kMax = 1 << 16;
+    const auto s = static_cast<std::int64_t>(seq);
+    if (index_ <= static_cast<std::uint64_t>(kMedian)) {
+      *guess = static_cast<std::uint64_t>(s);
+      return s - static_cast<std::int64_t>(index_);
+    }
+    const std::uint64_t roc = index_ >> 16;
+    const auto local = static_cast<std::int64_t>(index_ & 0xffff);
+    std::uint64_t guess_roc = roc;
+    std::int64_t delta = s - local;
+    if (local < kMedian) {
+      if (s - local > kMedian) {
+        guess_roc = roc - 1;
+        delta = s - local - kMax;
+      }
+    } else if (local - kMedian > s) {
+      guess_roc = roc + 1;
+      delta = s - local + kMax;
+    }
+    *guess = (guess_roc << 16) | static_cast<std::uint64_t>(seq);
+    return delta;
+  }
+  [[nodiscard]] bool bit(std::uint64_t index) const noexcept {
+    const std::uint64_t i = index % static_cast<std::uint64_t>(bits_);
+    return ((words_[i / 32] >> (i % 32)) & 1U) != 0;
+  }
+  void set(std::uint64_t index) noexcept {
+    const std::uint64_t i = index % static_cast<std::uint64_t>(bits_);
+    words_[i / 32] |= 1U << (i % 32);
+  }
+  void clear(std::uint64_t index) noexcept {
+    const std::uint64_t i = index % static_cast<std::uint64_t>(bits_);
+    words_[i / 32] &= ~(1U << (i % 32));
+  }
+
+  std::uint32_t* words_ = nullptr;
+  int bits_ = 0;
+  guint32 ssrc_ = 0;
+  std::uint64_t index_ = 0;
+};
 
 }  // namespace
 
@@ -123,6 +227,36 @@ struct VideoSource::Impl {
   std::uint64_t loss_marks_seen = 0;         // decoder-input probe only
   bool waiting_for_intact_key = false;       // decoder-input probe only
 
+  // SRTP (srtp_key_file set): srtpdec between udpsrc and the RTP gate.
+  // srtpdec says nothing about what it drops, so three callbacks in udpsrc's
+  // streaming thread account for every packet (docs/ingest.md, SRTP):
+  // srtp_arrived on its rtp_sink pad marks a packet pending, srtp_passed on
+  // its rtp_src pad (synchronously inside srtpdec's chain) marks it
+  // authenticated, and a packet still pending when the next one arrives (or
+  // after the pipeline stopped) was dropped.
+  GstElement* srtpdec = nullptr;      // owned by pipeline; null without SRTP
+  GstCaps* srtp_key_caps = nullptr;   // owned: what request-key answers, built once at open
+  std::atomic<std::uint64_t> srtp_packets{0};
+  std::atomic<std::uint64_t> srtp_auth_failures{0};
+  std::atomic<std::uint64_t> srtp_replays{0};
+  std::atomic<std::uint64_t> srtp_streams_refused{0};
+  // What the pending packet counts as if srtpdec drops it. Atomic because
+  // run()'s teardown settles the last one after the streaming thread stopped.
+  enum Pending : int { kNothingPending = 0, kPendingAuthFailure, kPendingReplay };
+  std::atomic<int> srtp_pending{kNothingPending};
+  std::atomic<bool> srtp_pending_refused{false};  // request-key refused the pending packet's SSRC
+  // Streaming thread only (and run() between runs). Sized at open: nothing
+  // is allocated per packet.
+  std::vector<std::uint32_t> srtp_window_words;
+  std::vector<SrtpReplayView> srtp_windows;  // SSRCs with authenticated packets, at most srtp_max_streams
+  std::size_t srtp_windows_used = 0;
+  int srtp_live_streams = 0;               // crypto contexts srtpdec holds (granted, not evicted)
+  bool srtp_pending_granted = false;       // request-key made a context for the pending packet
+  guint32 srtp_granted_ssrc = 0;
+  bool srtp_pending_has_seq = false;       // the pending packet parses as RTP (not RTCP-typed, not junk)
+  guint32 srtp_pending_ssrc = 0;
+  guint16 srtp_pending_seq = 0;
+
   // Ingest thread only.
   GstCaps* current_caps = nullptr;  // owned ref
   GstVideoInfo info{};
@@ -142,6 +276,7 @@ struct VideoSource::Impl {
     if (bus != nullptr) gst_object_unref(bus);
     if (current_caps != nullptr) gst_caps_unref(current_caps);
     if (ntp_caps != nullptr) gst_caps_unref(ntp_caps);
+    if (srtp_key_caps != nullptr) gst_caps_unref(srtp_key_caps);
   }
 
   void create_pipeline() {
@@ -156,6 +291,7 @@ struct VideoSource::Impl {
     return element;
   }
 
+  // Links each element to the next; a null element links nothing to its successor.
   void link_chain(std::initializer_list<GstElement*> chain) const {
     GstElement* previous = nullptr;
     for (GstElement* e : chain) {
@@ -332,6 +468,142 @@ struct VideoSource::Impl {
     return GST_PAD_PROBE_DROP;
   }
 
+  // The authenticated packets' replay view of `ssrc`, or null before its first.
+  SrtpReplayView* srtp_window_of(guint32 packet_ssrc) noexcept {
+    for (std::size_t i = 0; i < srtp_windows_used; ++i) {
+      if (srtp_windows[i].ssrc() == packet_ssrc) return &srtp_windows[i];
+    }
+    return nullptr;
+  }
+
+  // Counts a packet srtpdec dropped (still pending when the next one arrives,
+  // or after the pipeline stopped). In the streaming thread (`evict`) a
+  // context request-key granted to a packet that failed, for an SSRC that
+  // never authenticated one, is removed again: forged SSRCs then hold no
+  // context, so a flood of them cannot use up srtp_max_streams and lock out
+  // a keyed sender that restarts with a new SSRC. This runs outside
+  // srtpdec's chain (before the next packet enters it), under srtpdec's
+  // object lock as its own callers of the stream table hold it.
+  void settle_srtp_pending(bool evict) noexcept {
+    const int pending = srtp_pending.exchange(kNothingPending, std::memory_order_relaxed);
+    if (pending == kNothingPending) return;
+    if (srtp_pending_refused.load(std::memory_order_relaxed)) {
+      srtp_streams_refused.fetch_add(1, std::memory_order_relaxed);
+    } else if (pending == kPendingReplay) {
+      srtp_replays.fetch_add(1, std::memory_order_relaxed);
+    } else {
+      srtp_auth_failures.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (evict && srtp_pending_granted && srtp_window_of(srtp_granted_ssrc) == nullptr) {
+      GST_OBJECT_LOCK(srtpdec);
+      g_signal_emit_by_name(srtpdec, "remove-key", srtp_granted_ssrc);
+      GST_OBJECT_UNLOCK(srtpdec);
+      --srtp_live_streams;
+    }
+    srtp_pending_granted = false;
+  }
+
+  // udpsrc's streaming thread, srtpdec's rtp_sink pad: settles the previous
+  // packet and records this one as pending, with what it will count as if
+  // dropped. libsrtp checks the replay window before the tag, so a packet
+  // of an SSRC with authenticated packets whose index the window already
+  // holds or has passed is a replay whatever its tag; anything else dropped
+  // failed authentication (non-RTP junk and RTCP-typed packets included).
+  // Never allocates, never throws.
+  static GstPadProbeReturn srtp_arrived(GstPad*, GstPadProbeInfo* info, gpointer user) noexcept {
+    auto* self = static_cast<Impl*>(user);
+    detail::tsan_acquire(&self->srtp_windows);
+    self->settle_srtp_pending(/*evict=*/true);
+    self->srtp_packets.fetch_add(1, std::memory_order_relaxed);
+    GstBuffer* buffer = GST_PAD_PROBE_INFO_BUFFER(info);
+    GstRTPBuffer rtp = GST_RTP_BUFFER_INIT;
+    Pending kind = kPendingAuthFailure;
+    self->srtp_pending_has_seq = false;
+    // As srtpdec parses it: padding skipped (it is encrypted), payload types
+    // 64-80 taken as RTCP.
+    const auto flags = static_cast<GstMapFlags>(static_cast<unsigned>(GST_MAP_READ) |
+                                                static_cast<unsigned>(GST_RTP_BUFFER_MAP_FLAG_SKIP_PADDING));
+    if (buffer != nullptr && gst_rtp_buffer_map(buffer, flags, &rtp)) {
+      const guint pt = gst_rtp_buffer_get_payload_type(&rtp);
+      if (pt < 64 || pt > 80) {
+        self->srtp_pending_has_seq = true;
+        self->srtp_pending_ssrc = gst_rtp_buffer_get_ssrc(&rtp);
+        self->srtp_pending_seq = gst_rtp_buffer_get_seq(&rtp);
+        const SrtpReplayView* window = self->srtp_window_of(self->srtp_pending_ssrc);
+        if (window != nullptr && window->is_replay(self->srtp_pending_seq)) kind = kPendingReplay;
+      }
+      gst_rtp_buffer_unmap(&rtp);
+    }
+    self->srtp_pending_refused.store(false, std::memory_order_relaxed);
+    self->srtp_pending_granted = false;
+    self->srtp_pending.store(kind, std::memory_order_relaxed);
+    detail::tsan_release(&self->srtp_windows);
+    return GST_PAD_PROBE_OK;
+  }
+
+  // udpsrc's streaming thread, srtpdec's rtp_src pad (inside its chain): the
+  // pending packet authenticated; its index enters the SSRC's replay view.
+  // Then the RTP gate, which can only judge decrypted payloads. Never
+  // allocates, never throws.
+  static GstPadProbeReturn srtp_passed(GstPad* pad, GstPadProbeInfo* info, gpointer user) noexcept {
+    auto* self = static_cast<Impl*>(user);
+    detail::tsan_acquire(&self->srtp_windows);
+    if (self->srtp_pending.exchange(kNothingPending, std::memory_order_relaxed) != kNothingPending &&
+        self->srtp_pending_has_seq) {
+      SrtpReplayView* window = self->srtp_window_of(self->srtp_pending_ssrc);
+      // At most srtp_max_streams SSRCs can authenticate (one context each),
+      // so the table never overflows; the bound is kept anyway.
+      if (window == nullptr && self->srtp_windows_used < self->srtp_windows.size()) {
+        window = &self->srtp_windows[self->srtp_windows_used++];
+        window->reset(self->srtp_pending_ssrc);
+      }
+      if (window != nullptr) window->add(self->srtp_pending_seq);
+    }
+    self->srtp_pending_granted = false;
+    detail::tsan_release(&self->srtp_windows);
+    return self->params.rtp_gate ? gate_rtp(pad, info, user) : GST_PAD_PROBE_OK;
+  }
+
+  // srtpdec's "request-key", in udpsrc's streaming thread with srtpdec's
+  // object lock held (so nothing here calls back into srtpdec): the one
+  // suite for every SSRC, while fewer than srtp_max_streams contexts exist.
+  // Beyond that NULL, and srtpdec drops the packet: memory stays bounded
+  // under a flood of forged SSRCs. Never allocates (a new reference to the
+  // caps built at open), never throws.
+  static GstCaps* srtp_request_key(GstElement*, guint ssrc, gpointer user) noexcept {
+    auto* self = static_cast<Impl*>(user);
+    detail::tsan_acquire(&self->srtp_windows);
+    GstCaps* answer = nullptr;
+    if (self->srtp_live_streams >= self->params.srtp_max_streams) {
+      self->srtp_pending_refused.store(true, std::memory_order_relaxed);
+    } else {
+      ++self->srtp_live_streams;
+      self->srtp_pending_granted = true;
+      self->srtp_granted_ssrc = ssrc;
+      answer = gst_caps_ref(self->srtp_key_caps);
+    }
+    detail::tsan_release(&self->srtp_windows);
+    return answer;
+  }
+
+  // rtcp_src of srtpdec is not linked (no sender of ours sends SRTCP): an
+  // authenticated SRTCP packet is dropped here instead of failing the stream
+  // with not-linked.
+  static GstPadProbeReturn drop_all(GstPad*, GstPadProbeInfo*, gpointer) noexcept { return GST_PAD_PROBE_DROP; }
+
+  // Between runs (owner's thread, streaming thread stopped): the last packet
+  // is settled and srtpdec has dropped its contexts (PAUSED -> READY), so
+  // the next run starts with none.
+  void reset_srtp_after_run() noexcept {
+    if (srtpdec == nullptr) return;
+    detail::tsan_acquire(&srtp_windows);
+    settle_srtp_pending(/*evict=*/false);
+    srtp_windows_used = 0;
+    srtp_live_streams = 0;
+    srtp_pending_granted = false;
+    detail::tsan_release(&srtp_windows);
+  }
+
   // Streaming thread (decodebin): links the first raw video pad. Never throws.
   static void on_pad_added(GstElement*, GstPad* pad, gpointer user) noexcept {
     auto* self = static_cast<Impl*>(user);
@@ -451,11 +723,37 @@ VideoSource VideoSource::open_rtp(int port, const IngestParams& params) {
   Impl& s = *impl;
   s.kind = Impl::Kind::kRtp;
   s.params = params;
-  s.description = "rtp " + codec_name(params.codec) + " " + params.bind_address + ":" + std::to_string(port);
+  const bool srtp = !params.srtp_key_file.empty();
+  s.description = std::string(srtp ? "srtp " : "rtp ") + codec_name(params.codec) + " " + params.bind_address + ":" +
+                  std::to_string(port);
+  if (srtp) {
+    // Read now, so a bad key file is a one-line ConfigError before streaming.
+    std::vector<std::uint8_t> key = core::read_key_file(
+        params.srtp_key_file, srtp_master_length_bytes(params.srtp_cipher), "ingest.srtp_key_file");
+    GstBuffer* key_buffer = gst_buffer_new_memdup(key.data(), key.size());
+    std::fill(key.begin(), key.end(), std::uint8_t{0});  // one copy of the secret (srtpdec's) is enough
+    const char* cipher = choice_name(kSrtpCipherChoices, params.srtp_cipher);
+    const char* auth = choice_name(kSrtpAuthChoices, params.srtp_auth);
+    // One suite for RTP and RTCP, as srtpenc uses its rtp-* and rtcp-* properties.
+    s.srtp_key_caps = gst_caps_new_simple("application/x-srtp", "srtp-key", GST_TYPE_BUFFER, key_buffer, "srtp-cipher",
+                                          G_TYPE_STRING, cipher, "srtp-auth", G_TYPE_STRING, auth, "srtcp-cipher",
+                                          G_TYPE_STRING, cipher, "srtcp-auth", G_TYPE_STRING, auth, nullptr);
+    gst_buffer_unref(key_buffer);
+    const int bits = SrtpReplayView::window_bits(params.srtp_replay_window);
+    const auto streams = static_cast<std::size_t>(params.srtp_max_streams);
+    s.srtp_window_words.assign(streams * static_cast<std::size_t>(bits / 32), 0U);
+    s.srtp_windows.resize(streams);
+    for (std::size_t i = 0; i < streams; ++i) {
+      s.srtp_windows[i].attach(s.srtp_window_words.data() + i * static_cast<std::size_t>(bits / 32), bits);
+    }
+  }
   s.create_pipeline();
 
   const bool h264 = params.codec == Codec::kH264;
-  std::string rtp_caps = "application/x-rtp, media=(string)video, clock-rate=(int)90000, encoding-name=(string)";
+  // With SRTP the same fields as application/x-srtp: srtpdec renames them to
+  // application/x-rtp on its output, so everything downstream is unchanged.
+  std::string rtp_caps = std::string(srtp ? "application/x-srtp" : "application/x-rtp") +
+                         ", media=(string)video, clock-rate=(int)90000, encoding-name=(string)";
   rtp_caps += h264 ? "H264" : "JPEG";
   rtp_caps += ", payload=(int)" + std::to_string(h264 ? params.h264_payload_type : params.jpeg_payload_type);
   if (params.ntp_capture_time) {
@@ -472,8 +770,23 @@ VideoSource VideoSource::open_rtp(int port, const IngestParams& params) {
                // The sender's address is not needed; skipping it saves an allocation per packet.
                "retrieve-sender-address", FALSE, nullptr);
   gst_caps_unref(caps);
-  if (params.rtp_gate) {
-    s.expected_pt = static_cast<guint>(h264 ? params.h264_payload_type : params.jpeg_payload_type);
+  s.expected_pt = static_cast<guint>(h264 ? params.h264_payload_type : params.jpeg_payload_type);
+  if (srtp) {
+    s.srtpdec = s.add("srtpdec", "srtpdec");
+    g_object_set(s.srtpdec, "replay-window-size", static_cast<guint>(params.srtp_replay_window), nullptr);
+    g_signal_connect(s.srtpdec, "request-key", G_CALLBACK(&Impl::srtp_request_key), &s);
+    GstPad* sink_pad = gst_element_get_static_pad(s.srtpdec, "rtp_sink");
+    gst_pad_add_probe(sink_pad, GST_PAD_PROBE_TYPE_BUFFER, &Impl::srtp_arrived, &s, nullptr);
+    gst_object_unref(sink_pad);
+    // The gate reads payloads (SPS, FU-A headers), which are ciphertext
+    // until srtpdec has authenticated and decrypted them.
+    GstPad* out_pad = gst_element_get_static_pad(s.srtpdec, "rtp_src");
+    gst_pad_add_probe(out_pad, GST_PAD_PROBE_TYPE_BUFFER, &Impl::srtp_passed, &s, nullptr);
+    gst_object_unref(out_pad);
+    GstPad* rtcp_pad = gst_element_get_static_pad(s.srtpdec, "rtcp_src");
+    gst_pad_add_probe(rtcp_pad, GST_PAD_PROBE_TYPE_DATA_DOWNSTREAM, &Impl::drop_all, nullptr, nullptr);
+    gst_object_unref(rtcp_pad);
+  } else if (params.rtp_gate) {
     GstPad* src_pad = gst_element_get_static_pad(src, "src");
     gst_pad_add_probe(src_pad, GST_PAD_PROBE_TYPE_BUFFER, &Impl::gate_rtp, &s, nullptr);
     gst_object_unref(src_pad);
@@ -509,16 +822,25 @@ VideoSource VideoSource::open_rtp(int port, const IngestParams& params) {
   GstElement* convert = params.convert_fallback ? s.add("videoconvert", "convert") : nullptr;
   GstElement* sink = s.add_appsink(/*live=*/true, /*sync=*/false);
 
+  if (s.srtpdec != nullptr) {
+    // By pad name: srtpdec also has RTCP pads, which must stay off the video path.
+    if (!gst_element_link_pads(src, "src", s.srtpdec, "rtp_sink") ||
+        !gst_element_link_pads(s.srtpdec, "rtp_src", s.jitterbuffer, "sink")) {
+      throw core::ConfigError("ingest", s.description + ": cannot link srtpdec (incompatible formats)");
+    }
+  }
+  // link_chain skips a null head: with srtpdec the chain starts at the jitter buffer.
+  GstElement* head = s.srtpdec != nullptr ? nullptr : src;
   if (h264) {
     if (convert != nullptr) {
-      s.link_chain({src, s.jitterbuffer, depay, parse, decoder, convert, sink});
+      s.link_chain({head, s.jitterbuffer, depay, parse, decoder, convert, sink});
     } else {
-      s.link_chain({src, s.jitterbuffer, depay, parse, decoder, sink});
+      s.link_chain({head, s.jitterbuffer, depay, parse, decoder, sink});
     }
   } else if (convert != nullptr) {
-    s.link_chain({src, s.jitterbuffer, depay, decoder, convert, sink});
+    s.link_chain({head, s.jitterbuffer, depay, decoder, convert, sink});
   } else {
-    s.link_chain({src, s.jitterbuffer, depay, decoder, sink});
+    s.link_chain({head, s.jitterbuffer, depay, decoder, sink});
   }
 
   // READY opens and binds the socket: a port in use or a bad address fails here.
@@ -613,6 +935,7 @@ Status VideoSource::run(FrameCallback on_frame) {
       const std::uint64_t pulled = s.frames_pulled.load(std::memory_order_relaxed);
       s.frames_dropped_at_sink.store(reached > pulled ? reached - pulled : 0, std::memory_order_relaxed);
       gst_element_set_state(s.pipeline, GST_STATE_NULL);
+      s.reset_srtp_after_run();
       gst_bus_set_flushing(s.bus, TRUE);  // drop stale messages of this run
       gst_bus_set_flushing(s.bus, FALSE);
       if (s.current_caps != nullptr) gst_caps_unref(s.current_caps);
@@ -725,6 +1048,11 @@ VideoSource::Stats VideoSource::stats() const {
   out.rtp_invalid_packets = s.rtp_invalid.load(relaxed);
   out.rtp_foreign_packets = s.rtp_foreign.load(relaxed);
   out.rtp_ssrc_changes = s.ssrc_changes.load(relaxed);
+  out.srtp = s.srtpdec != nullptr;
+  out.srtp_packets = s.srtp_packets.load(relaxed);
+  out.srtp_auth_failures = s.srtp_auth_failures.load(relaxed);
+  out.srtp_replays = s.srtp_replays.load(relaxed);
+  out.srtp_streams_refused = s.srtp_streams_refused.load(relaxed);
   out.width_px = s.width_px.load(relaxed);
   out.height_px = s.height_px.load(relaxed);
   {

@@ -44,6 +44,13 @@ nlohmann::json summary_json(const RunResult& r) {
                  {"resized_buffers", r.resized_buffers},
                  {"rejected_too_small", r.rejected_frames},
                  {"fps", span_s > 0 && t.frames > 1 ? static_cast<double>(t.frames - 1) / span_s : 0.0}};
+  if (r.source_stats.srtp) {
+    const auto& st = r.source_stats;
+    j["frames"]["srtp"] = {{"packets", st.srtp_packets},
+                           {"auth_failures", st.srtp_auth_failures},
+                           {"replays", st.srtp_replays},
+                           {"streams_refused", st.srtp_streams_refused}};
+  }
   j["links"] = {{"ingest_to_binarize", link_json(r.to_binarize)},
                 {"binarize_to_label", link_json(r.to_label)},
                 {"label_to_correlate", link_json(r.to_correlate)},
@@ -143,6 +150,11 @@ std::string summary_text(const RunResult& r) {
     fmt::format_to(out, ", discarded after loss {}", r.source_stats.frames_discarded_damaged);
   }
   fmt::format_to(out, "\n");
+  if (r.source_stats.srtp) {
+    const auto& st = r.source_stats;
+    fmt::format_to(out, "srtp: {} packets, dropped {} failed authentication, {} replayed, {} of refused streams\n",
+                   st.srtp_packets, st.srtp_auth_failures, st.srtp_replays, st.srtp_streams_refused);
+  }
   fmt::format_to(out, "latency (us)      p50      p90      p99    p99.9      max\n");
   auto row = [&](const char* name, const core::LatencyHistogram& h) {
     if (h.count() == 0) return;

@@ -63,6 +63,11 @@ pipeline::SourceStats VideoFrameSource::stats() const noexcept {
     s.frames_dropped_at_sink = in.frames_dropped_at_sink;
     s.frames_discarded_damaged = in.frames_discarded_damaged;
     s.invalid_packets = in.rtp_invalid_packets + in.rtp_foreign_packets;
+    s.srtp = in.srtp;
+    s.srtp_packets = in.srtp_packets;
+    s.srtp_auth_failures = in.srtp_auth_failures;
+    s.srtp_replays = in.srtp_replays;
+    s.srtp_streams_refused = in.srtp_streams_refused;
   } catch (...) {
     // stats() must not throw into a progress line; counters stay 0.
   }

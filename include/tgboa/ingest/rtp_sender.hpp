@@ -1,12 +1,14 @@
 #pragma once
 // Encodes gray frames and sends them as RTP over UDP: appsrc ! x264enc
 // (zerolatency) | jpegenc ! rtph264pay config-interval=-1 | rtpjpegpay !
-// udpsink. With ntp_extension each frame carries its capture time in the
-// RFC 6051 NTP-64 header extension, which VideoSource reports per frame.
+// [srtpenc] ! udpsink. With ntp_extension each frame carries its capture time
+// in the RFC 6051 NTP-64 header extension, which VideoSource reports per
+// frame. With srtp_key_file every packet is SRTP (RFC 3711) under that key.
 // Used by loopback tests, benchmarks and tools: the counterpart of a drone.
 //
 // Threads: open(), push(), finish() and the destructor from one thread.
-// Errors: open() throws core::ConfigError; push()/finish() report failures.
+// Errors: open() throws core::ConfigError (a bad key file too, naming
+// sender.srtp_key_file); push()/finish() report failures.
 
 #include <cstdint>
 #include <memory>

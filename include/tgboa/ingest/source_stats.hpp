@@ -33,6 +33,14 @@ struct SourceStats {
   std::uint64_t rtp_invalid_packets = 0;  // datagrams that are not RTP
   std::uint64_t rtp_foreign_packets = 0;  // RTP of another payload type or SSRC
   std::uint64_t rtp_ssrc_changes = 0;     // the sender restarted with a new SSRC
+  // From srtpdec's pads (srtp_key_file set; all zero and srtp false otherwise).
+  // Every datagram into srtpdec is srtp_packets; each one it drops is exactly
+  // one of the three others. docs/ingest.md (SRTP) says how they are told apart.
+  bool srtp = false;
+  std::uint64_t srtp_packets = 0;          // datagrams into srtpdec
+  std::uint64_t srtp_auth_failures = 0;    // tag did not verify (wrong key, forged, corrupted, not SRTP at all)
+  std::uint64_t srtp_replays = 0;          // index already authenticated in the replay window, or below it
+  std::uint64_t srtp_streams_refused = 0;  // a new SSRC while srtp_max_streams contexts existed
 };
 
 }  // namespace tgboa::ingest

@@ -34,7 +34,10 @@ class VideoSource {
 
   // Live RTP on bind_address:port: udpsrc ! rtpjitterbuffer ! depay ! parse !
   // decoder ! appsink (drop oldest, max appsink_max_buffers, no clock sync).
-  // Binds the socket here, so a port in use fails now. Throws core::ConfigError.
+  // Binds the socket here, so a port in use fails now. With srtp_key_file:
+  // udpsrc ! srtpdec ! ..., the key file read here (a bad one throws, naming
+  // ingest.srtp_key_file) and the RTP gate on srtpdec's output. Throws
+  // core::ConfigError.
   [[nodiscard]] static VideoSource open_rtp(int port, const IngestParams& params);
 
   // Any file GStreamer can demux and decode (decodebin). Every frame is

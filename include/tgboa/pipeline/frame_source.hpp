@@ -38,6 +38,12 @@ struct SourceStats {
   std::uint64_t frames_dropped_at_sink = 0;  // decoded but never pulled (live appsink drop)
   std::uint64_t frames_discarded_damaged = 0;  // decoded after a packet loss, before an intact key frame
   std::uint64_t invalid_packets = 0;         // not RTP, or another payload type / SSRC
+  // SRTP (ingest.srtp_key_file): packets into srtpdec and the three reasons it drops one.
+  bool srtp = false;
+  std::uint64_t srtp_packets = 0;
+  std::uint64_t srtp_auth_failures = 0;
+  std::uint64_t srtp_replays = 0;
+  std::uint64_t srtp_streams_refused = 0;
 };
 
 class FrameSink {
