@@ -11,6 +11,15 @@
 # Example (90 fps ball pattern for 2 s to port 5000, H.264):
 #   pipelines/send-loopback.sh --pattern --fps 90 --port 5000 --num-buffers 180
 #
+# SRTP (RFC 3711, srtpenc): SRTP_KEY=FILE, a key file of `tgboa keygen srtp`
+# (hex or raw, mode 0600: a file its group or others may use is refused, as
+# tgboa refuses it); SRTP_CIPHER (aes-128-icm default, aes-256-icm,
+# aes-128-gcm, aes-256-gcm) and SRTP_AUTH (hmac-sha1-80 default for ICM,
+# hmac-sha1-32; null for GCM) must match the receiver's ingest.srtp_cipher /
+# srtp_auth. Receive with `tgboa live --srtp-key FILE`. The key is passed to
+# gst-launch-1.0 as an argument, so other local users can read it in ps:
+# use this on a machine you do not share.
+#
 # NTP-64: the payloader negotiates the RFC 6051 header extension
 # (urn:ietf:params:rtp-hdrext:ntp-64, id 1) through the extmap-1 caps field.
 # GStreamer 1.22's rtphdrextntp64 writes the time it finds in a reference
@@ -33,7 +42,7 @@ while [[ $# -gt 0 ]]; do
     --size) size="$2"; shift 2 ;;
     --bitrate) bitrate="$2"; shift 2 ;;
     --no-ntp) ntp=0; shift ;;
-    -h|--help) sed -n '2,22p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,29p' "$0"; exit 0 ;;
     *) echo "send-loopback.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -67,4 +76,11 @@ case "$codec" in
   *) echo "send-loopback.sh: --codec must be h264 or jpeg" >&2; exit 2 ;;
 esac
 
-exec gst-launch-1.0 -e "${src[@]}" ! "${enc[@]}" ! udpsink "host=$host" "port=$port" "${sink[@]}"
+source "$(dirname "$0")/srtp-key.sh"
+srtp=()
+if [[ -n "${SRTP_KEY:-}" ]]; then
+  srtp_element send-loopback.sh "$SRTP_KEY" "${SRTP_CIPHER:-aes-128-icm}" "${SRTP_AUTH:-}"
+  srtp=(! "${srtp_enc[@]}")
+fi
+
+exec gst-launch-1.0 -e "${src[@]}" ! "${enc[@]}" "${srtp[@]}" ! udpsink "host=$host" "port=$port" "${sink[@]}"

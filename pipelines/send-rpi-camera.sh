@@ -13,6 +13,11 @@
 #   DEVICE=/dev/video0           v4l2src device
 #   ENCODER=v4l2|x264            hardware encoder (default if present) or x264 zerolatency
 #   BITRATE_KBPS=4000  KEY_INT=30  WIDTH=640  HEIGHT=480  FPS=90  NUM_BUFFERS=-1
+#   SRTP_KEY=FILE                send SRTP (srtpenc) with this key file (`tgboa keygen srtp FILE`,
+#                                hex or raw, mode 0600); receive with `tgboa live --srtp-key FILE`
+#   SRTP_CIPHER=aes-128-icm      or aes-256-icm, aes-128-gcm, aes-256-gcm (as ingest.srtp_cipher)
+#   SRTP_AUTH=hmac-sha1-80       or hmac-sha1-32; null for GCM (as ingest.srtp_auth)
+#   The key reaches gst-launch-1.0 as an argument (visible in ps to local users).
 #
 # Receive with tgboa (codec h264, payload 96) or:
 #   gst-launch-1.0 udpsrc port=5000 caps="application/x-rtp,media=video,clock-rate=90000,encoding-name=H264,payload=96" \
@@ -61,7 +66,14 @@ case "$encoder" in
   *) echo "send-rpi-camera.sh: ENCODER must be v4l2 or x264" >&2; exit 2 ;;
 esac
 
+source "$(dirname "$0")/srtp-key.sh"
+srtp=()
+if [[ -n "${SRTP_KEY:-}" ]]; then
+  srtp_element send-rpi-camera.sh "$SRTP_KEY" "${SRTP_CIPHER:-aes-128-icm}" "${SRTP_AUTH:-}"
+  srtp=(! "${srtp_enc[@]}")
+fi
+
 exec gst-launch-1.0 -e "${src[@]}" ! "${enc[@]}" \
   ! rtph264pay config-interval=-1 pt=96 mtu=1400 auto-header-extension=true \
   ! "application/x-rtp,extmap-1=(string)urn:ietf:params:rtp-hdrext:ntp-64" \
-  ! udpsink "host=$host" "port=$port" sync=false async=false
+  "${srtp[@]}" ! udpsink "host=$host" "port=$port" sync=false async=false
