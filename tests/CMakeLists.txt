@@ -79,6 +79,13 @@ tgboa_add_test(integration_test SOURCES integration/live_pipeline_test.cpp LIBS 
 tgboa_add_test(fault_test SOURCES integration/fault_test.cpp LIBS tgboa_app_lib nlohmann_json::nlohmann_json
                LABELS integration)
 add_dependencies(fault_test tgboa)
+# SRTP on loopback (srtpdec and its counters): right and wrong keys, plain RTP, replays, forged SSRCs, corruption, garbage.
+tgboa_add_test(srtp_test SOURCES integration/srtp_test.cpp LIBS tgboa_app_lib nlohmann_json::nlohmann_json
+               LABELS integration)
+# tgboa live/send --srtp-key and pipelines/send-loopback.sh SRTP_KEY as processes; key files refused in one line.
+tgboa_add_test(srtp_cli_test SOURCES app/srtp_cli_test.cpp LIBS tgboa_core nlohmann_json::nlohmann_json
+               LABELS integration)
+add_dependencies(srtp_cli_test tgboa)
 tgboa_add_test(run_cli_test SOURCES app/run_cli_test.cpp LIBS nlohmann_json::nlohmann_json tgboa_test_support
                LABELS integration)
 add_dependencies(run_cli_test tgboa)
