@@ -19,6 +19,7 @@
 #include "tgboa/core/key_file.hpp"
 #include "tgboa/demo/world_json.hpp"
 #include "tgboa/mavlink/link.hpp"
+#include "tgboa/mavlink/signing.hpp"
 #include "tgboa/sitl/sitl_runner.hpp"
 #include "tgboa/world/world_file.hpp"
 #include "tgboa/world/world_generator.hpp"
@@ -94,6 +95,11 @@ int run_sitl_command(const SitlOptions& opt) {
                               "--srtp-key");
   }
   if (!opt.mavlink_key.empty()) s.autopilot.key_file = opt.mavlink_key;
+  // run_sitl() reads it again before it binds the link; here it is read
+  // before the start-up line, so a bad key file is the one line printed.
+  if (!s.autopilot.key_file.empty()) {
+    (void)core::read_key_file(s.autopilot.key_file, mavlink::kSecretKeyLength, "sitl.key_file");
+  }
   s.time_limit_s = opt.time_limit_s;
   s.cruise_speed_m_s = profile.reference.cruise_speed_m_s;
   // Before the flight, so the companion side can read the goal it flies to

@@ -7,10 +7,13 @@
 #include <cmath>
 #include <optional>
 #include <stdexcept>
+#include <vector>
 
 #include "tgboa/autopilot/frames.hpp"
 #include "tgboa/autopilot/obstacle_cells.hpp"
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/config_error.hpp"
+#include "tgboa/core/key_file.hpp"
 #include "tgboa/plan/camera_model.hpp"
 #include "tgboa/vision/region_grid.hpp"
 
@@ -91,6 +94,19 @@ MavlinkVehicle::MavlinkVehicle(std::unique_ptr<mavlink::Link> link, std::string 
       encoder_(static_cast<std::uint8_t>(params.system_id), static_cast<std::uint8_t>(params.component_id)) {
   if (!link_) throw std::invalid_argument("MavlinkVehicle: no link");
   params_.validate();
+  if (!params_.key_file.empty()) {
+    std::vector<std::uint8_t> bytes =
+        core::read_key_file(params_.key_file, mavlink::kSecretKeyLength, "mavlink.key_file");
+    mavlink::SecretKey key{};
+    if (!mavlink::take_secret_key(bytes, key)) {
+      throw core::ConfigError("mavlink.key_file", "not a 32-byte MAVLink signing key");
+    }
+    signer_ = std::make_unique<mavlink::Signer>(key, static_cast<std::uint8_t>(params_.link_id));
+    mavlink::wipe_secret_key(key);
+    verifier_ = std::make_unique<mavlink::SigningVerifier>(*signer_, params_.accept_unsigned_heartbeat);
+    encoder_.set_signer(signer_.get());
+    parser_.set_verifier(verifier_.get());
+  }
 }
 
 MavlinkVehicle::~MavlinkVehicle() {
@@ -99,7 +115,10 @@ MavlinkVehicle::~MavlinkVehicle() {
   if (receiver_.joinable()) receiver_.join();
 }
 
-std::string MavlinkVehicle::describe() const { return "MAVLink autopilot over " + link_->describe(); }
+std::string MavlinkVehicle::describe() const {
+  return "MAVLink autopilot over " + link_->describe() +
+         (signer_ ? fmt::format(" (signed, link id {})", params_.link_id) : std::string(" (unsigned)"));
+}
 
 MavlinkVehicle::AutopilotStatus MavlinkVehicle::status() const {
   std::lock_guard lock(mutex_);
@@ -134,6 +153,7 @@ void MavlinkVehicle::receive_loop() {
       std::lock_guard lock(mutex_);
       parser_.feed(buf.data(), n, [&](const mavlink::Frame& f) { handle(f, now); });
       parser_stats_ = parser_.stats();
+      if (verifier_) signing_stats_ = verifier_->stats();
     }
   } catch (const std::exception& e) {
     std::lock_guard lock(mutex_);
@@ -171,6 +191,13 @@ void MavlinkVehicle::handle(const mavlink::Frame& f, std::int64_t now_ns) {
     const auto hb = f.as<mavlink::Heartbeat>();
     if (hb.type == kMavTypeGcs || hb.type == mav::kTypeOnboardController || hb.autopilot == mav::kAutopilotInvalid) {
       ++foreign_frames_;  // a ground station or another companion on the autopilot's id
+      return;
+    }
+    st.present = true;
+    if (verifier_ && !f.is_signed) {
+      // Let through by accept_unsigned_heartbeat: anyone can send it, so it
+      // says only that something answers on the autopilot's id.
+      ++unsigned_heartbeats_;
       return;
     }
     ++heartbeats_received_;
@@ -463,8 +490,21 @@ void MavlinkVehicle::report(pipeline::ControlStats& out) const {
   l.rx_v1_frames = p.v1_frames;
   l.rx_signed_dropped = p.signed_dropped;
   l.rx_bad_signature = p.bad_signature;
+  l.rx_replayed = p.replayed;
+  l.rx_unsigned_dropped = p.unsigned_dropped;
   l.rx_unknown_incompat = p.unknown_incompat;
   l.rx_sequence_gaps = p.sequence_gaps;
+  l.signing = signer_ != nullptr;
+  l.signing_link_id = params_.link_id;
+  l.unsigned_heartbeats = unsigned_heartbeats_;
+  const mavlink::SigningStats& g = signing_stats_;
+  l.signing_accepted = g.accepted;
+  l.signing_bad_signature = g.bad_signature;
+  l.signing_replayed = g.replayed;
+  l.signing_stale_new_stream = g.stale_new_stream;
+  l.signing_streams_full = g.streams_full;
+  l.signing_unsigned_accepted = g.unsigned_accepted;
+  l.signing_unsigned_rejected = g.unsigned_rejected;
   out.link = l;
 }
 

@@ -111,8 +111,20 @@ nlohmann::json summary_json(const RunResult& r) {
                     {"v1_frames", l.rx_v1_frames},
                     {"signed_dropped", l.rx_signed_dropped},
                     {"bad_signature", l.rx_bad_signature},
+                    {"replayed", l.rx_replayed},
+                    {"unsigned_dropped", l.rx_unsigned_dropped},
                     {"unknown_incompat", l.rx_unknown_incompat},
                     {"sequence_gaps", l.rx_sequence_gaps}}},
+        {"signing", {{"enabled", l.signing},
+                     {"link_id", l.signing_link_id},
+                     {"accepted", l.signing_accepted},
+                     {"bad_signature", l.signing_bad_signature},
+                     {"replayed", l.signing_replayed},
+                     {"stale_new_stream", l.signing_stale_new_stream},
+                     {"streams_full", l.signing_streams_full},
+                     {"unsigned_accepted", l.signing_unsigned_accepted},
+                     {"unsigned_rejected", l.signing_unsigned_rejected},
+                     {"unsigned_heartbeats_not_believed", l.unsigned_heartbeats}}},
         {"failsafe", {{"link_losses", l.link_losses},
                       {"max_state_gap_s", l.max_state_gap_s},
                       {"plans_while_lost", l.plans_while_lost},
@@ -199,8 +211,17 @@ std::string summary_text(const RunResult& r) {
                      l.arrival_to_setpoint.percentile_us(0.5), l.arrival_to_setpoint.percentile_us(0.99),
                      l.arrival_to_setpoint.max_us(), l.arrival_to_setpoint.count());
     }
+    if (l.signing) {
+      fmt::format_to(out, "  signing: on (link id {}): {} signed frames accepted, {} bad signature, {} replayed "
+                     "({} stale new streams, {} over the stream table), {} unsigned dropped, {} unsigned heartbeats "
+                     "(presence only)\n",
+                     l.signing_link_id, l.signing_accepted, l.rx_bad_signature, l.rx_replayed,
+                     l.signing_stale_new_stream, l.signing_streams_full, l.rx_unsigned_dropped, l.unsigned_heartbeats);
+    } else {
+      fmt::format_to(out, "  signing: off (mavlink.key_file unset: any sender on the link is believed)\n");
+    }
     const std::uint64_t bad = l.rx_bad_crc + l.rx_unknown_id + l.rx_truncated + l.rx_v1_frames + l.rx_signed_dropped +
-                              l.rx_bad_signature + l.rx_unknown_incompat;
+                              l.rx_bad_signature + l.rx_replayed + l.rx_unsigned_dropped + l.rx_unknown_incompat;
     if (bad > 0 || l.rx_garbage_bytes > 0 || l.foreign_frames > 0) {
       fmt::format_to(out, "  link input dropped: {} bad crc, {} unknown id, {} truncated, {} v1, {} signed, {} bad "
                      "signature, {} unknown flags, {} garbage bytes, {} foreign frames, {} sequence gaps\n",

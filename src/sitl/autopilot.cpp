@@ -63,6 +63,7 @@ Autopilot::Autopilot(const Config& config, MessageSink& sink)
   model_.set_external_force(Eigen::Vector3d(simulation_.wind_force_n[0], simulation_.wind_force_n[1],
                                             simulation_.wind_force_n[2]));
   controller_.reset();
+  encoder_.set_signer(config.signer);
   reference_.position_m = config.start_world_m;
   reference_.target_m = config.start_world_m;
   reference_.yaw_rad = config.start_yaw_rad;

@@ -8,7 +8,10 @@
 #include <memory>
 #include <mutex>
 #include <thread>
+#include <vector>
 
+#include "tgboa/core/config_error.hpp"
+#include "tgboa/core/key_file.hpp"
 #include "tgboa/core/pacer.hpp"
 #include "tgboa/core/spsc_ring.hpp"
 #include "tgboa/demo/world_frame_source.hpp"
@@ -106,9 +109,23 @@ SitlResult run_sitl(const SitlSettings& settings) {
   out.camera_destination = fmt::format("{}:{}", settings.sender.host, settings.sender.port);
   out.camera_fps = settings.demo.fps_hz;
 
+  // The key first: a key file that cannot be used is the one line printed,
+  // before a socket is bound or a frame sent.
+  std::unique_ptr<mavlink::Signer> signer;
+  if (!settings.autopilot.key_file.empty()) {
+    std::vector<std::uint8_t> bytes =
+        core::read_key_file(settings.autopilot.key_file, mavlink::kSecretKeyLength, "sitl.key_file");
+    mavlink::SecretKey key{};
+    if (!mavlink::take_secret_key(bytes, key)) {
+      throw core::ConfigError("sitl.key_file", "not a 32-byte MAVLink signing key");
+    }
+    signer = std::make_unique<mavlink::Signer>(key, static_cast<std::uint8_t>(settings.autopilot.link_id));
+    mavlink::wipe_secret_key(key);
+  }
   const std::unique_ptr<mavlink::Link> link = mavlink::open_link(settings.mavlink_url);
   LinkSink sink(*link);
   Autopilot::Config config;
+  config.signer = signer.get();
   config.vehicle = settings.vehicle;
   config.simulation = settings.simulation;
   config.control = settings.control;
@@ -131,6 +148,12 @@ SitlResult run_sitl(const SitlSettings& settings) {
   run.attach(&streamer);
   LiveStatus status;
   mavlink::Parser parser;
+  // The receive thread's; with it only frames signed with the key reach the inbox.
+  std::unique_ptr<mavlink::SigningVerifier> verifier;
+  if (signer) {
+    verifier = std::make_unique<mavlink::SigningVerifier>(*signer, settings.autopilot.accept_unsigned_heartbeat);
+    parser.set_verifier(verifier.get());
+  }
   std::uint64_t late_ticks = 0;
   std::int64_t max_lateness_ns = 0;
 
@@ -210,6 +233,9 @@ SitlResult run_sitl(const SitlSettings& settings) {
   out.final_mode = autopilot.mode();
   out.autopilot = autopilot.counters();
   out.parser = parser.stats();
+  out.signing = signer != nullptr;
+  out.signing_link_id = settings.autopilot.link_id;
+  if (verifier) out.signing_stats = verifier->stats();
   out.inbox_dropped = inbox.dropped();
   const mavlink::LinkStats& ls = link->stats();
   out.bytes_sent = ls.bytes_sent.load();
@@ -266,9 +292,20 @@ nlohmann::json sitl_result_json(const SitlResult& r) {
                                {"v1_frames", p.v1_frames},
                                {"signed_dropped", p.signed_dropped},
                                {"bad_signature", p.bad_signature},
+                               {"replayed", p.replayed},
+                               {"unsigned_dropped", p.unsigned_dropped},
                                {"unknown_incompat", p.unknown_incompat},
                                {"sequence_gaps", p.sequence_gaps},
-                               {"peers_overflow", p.peers_overflow}}}}},
+                               {"peers_overflow", p.peers_overflow}}},
+                   {"signing", {{"enabled", r.signing},
+                                {"link_id", r.signing_link_id},
+                                {"accepted", r.signing_stats.accepted},
+                                {"bad_signature", r.signing_stats.bad_signature},
+                                {"replayed", r.signing_stats.replayed},
+                                {"stale_new_stream", r.signing_stats.stale_new_stream},
+                                {"streams_full", r.signing_stats.streams_full},
+                                {"unsigned_accepted", r.signing_stats.unsigned_accepted},
+                                {"unsigned_rejected", r.signing_stats.unsigned_rejected}}}}},
       {"camera", {{"destination", r.camera_destination}, {"fps", r.camera_fps}, {"frames_streamed", r.frames_streamed}}},
       {"physics", {{"rate_hz", r.physics_rate_hz},
                    {"steps", c.steps},
@@ -303,6 +340,14 @@ std::string sitl_result_text(const SitlResult& r) {
       r.sends_without_peer);
   s += fmt::format("parser: {} frames, {} bad CRC, {} unknown ids, {} sequence gaps; {} dropped at the inbox\n",
                    r.parser.frames, r.parser.bad_crc, r.parser.unknown_id, r.parser.sequence_gaps, r.inbox_dropped);
+  if (r.signing) {
+    s += fmt::format("signing: on (link id {}): {} signed frames accepted; ignored: {} bad signature, {} replayed "
+                     "({} stale new streams, {} over the stream table), {} unsigned\n",
+                     r.signing_link_id, r.signing_stats.accepted, r.parser.bad_signature, r.parser.replayed,
+                     r.signing_stats.stale_new_stream, r.signing_stats.streams_full, r.parser.unsigned_dropped);
+  } else {
+    s += "signing: off (sitl.key_file unset: any sender on the link is obeyed)\n";
+  }
   s += fmt::format("camera: {} frames streamed to {} at {:.0f} fps; physics: {} steps at {:.0f} Hz, {} late ticks "
                    "(max lateness {:.0f} us)\n",
                    r.frames_streamed, r.camera_destination, r.camera_fps, c.steps, r.physics_rate_hz, r.late_ticks,

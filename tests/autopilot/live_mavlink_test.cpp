@@ -7,11 +7,15 @@
 // test mixes every kind of bad input into the autopilot's stream
 // (bad_input.mjs) and checks that each lands in its own parser counter and
 // that none of the forged states (all 100 m north) steered the vehicle.
+// The signed tests fly the same with a key on both sides (tgboa
+// --mavlink-key, autopilot.mjs --key: node-mavlink signs and verifies), then
+// with an attacker's frames mixed in (unsigned, another key, replays).
 // A missing node or peer fails, never skips: tools/setup installs both.
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -97,7 +101,8 @@ struct Flight {
 // stderr once bound), `tgboa send` streaming the layout scene, `tgboa live`
 // flying to 30 m north. The node autopilot is stopped with SIGTERM once tgboa
 // has exited, so its summary covers the whole flight.
-Flight fly(const std::string& dir, const std::string& peer_args) {
+// live_args go to `tgboa live` (a key, a profile).
+Flight fly(const std::string& dir, const std::string& peer_args, const std::string& live_args = "") {
   Flight f;
   const int rtp_port = free_udp_port();
   if (rtp_port <= 0) {
@@ -120,7 +125,7 @@ Flight fly(const std::string& dir, const std::string& peer_args) {
       "timeout -k 2 " + std::to_string(kFlightSeconds + 8) + " " + cli + " live --rtp " +
       std::to_string(rtp_port) + " --bind 127.0.0.1 --mavlink udpout://127.0.0.1:$mav --goal " +
       std::to_string(static_cast<int>(kGoalNorthM)) + ",0,-5 --duration " + std::to_string(kFlightSeconds) +
-      " --summary s.json --jsonl j.jsonl --quiet > live.out 2> live.err\n"
+      " --summary s.json --jsonl j.jsonl --quiet " + live_args + " > live.out 2> live.err\n"
       "rc=$?\n"
       "kill -TERM $ap; wait $ap; kill $snd 2>/dev/null; wait $snd 2>/dev/null\n"
       "exit $rc\n";
@@ -404,6 +409,117 @@ TEST_F(LiveMavlink, BadInputOnTheMavlinkPortIsCountedAndNeverFlown) {
   // 0.3 m of node's own. Here, its distance from the forgery.
   const double forged = bad["forged_north_m"].get<double>();
   EXPECT_LT(f.summary["control"]["final_position_m"][0].get<double>(), forged - 50);
+}
+
+// A key file for both ends (`tgboa keygen mavlink`, mode 0600).
+std::string make_key(const std::string& dir) {
+  const std::string path = dir + "/mavlink.key";
+  const auto r = run_command(shell_quote(TGBOA_CLI_PATH) + " keygen mavlink " + shell_quote(path));
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return path;
+}
+
+void expect_signed_clean(const Flight& f) {
+  // node-mavlink verified every frame tgboa sent (MavLinkPacketSignature.matches, fresh timestamps).
+  const json& ns = f.peer["signing"];
+  ASSERT_TRUE(ns.is_object()) << f.peer.dump(1).substr(0, 2000);
+  EXPECT_EQ(ns["enabled"], true);
+  EXPECT_GT(ns["ok"].get<int>(), 100);
+  EXPECT_EQ(ns["unsigned"], 0);
+  EXPECT_EQ(ns["bad_signature"], 0);
+  EXPECT_EQ(ns["replayed"], 0);
+  EXPECT_EQ(ns["stale"], 0);
+  const json& g = f.summary["vehicle_link"]["signing"];
+  EXPECT_EQ(g["enabled"], true);
+  EXPECT_EQ(g["link_id"], 0);
+  EXPECT_GT(g["accepted"].get<int>(), 100);
+  EXPECT_EQ(g["stale_new_stream"], 0);
+  EXPECT_EQ(g["streams_full"], 0);
+}
+
+TEST_F(LiveMavlink, SignedLinkFlownAndVerifiedByNodeMavlink) {
+  const std::string key = make_key(dir_);
+  const Flight f = fly(dir_, "--key " + shell_quote(key), "--mavlink-key " + shell_quote(key));
+  expect_flown(f);
+  if (HasFatalFailure()) return;
+  expect_signed_clean(f);
+  const json& l = f.summary["vehicle_link"];
+  const json& parser = l["parser"];
+  EXPECT_EQ(parser["bad_signature"], 0);
+  EXPECT_EQ(parser["replayed"], 0);
+  EXPECT_EQ(parser["unsigned_dropped"], 0);
+  EXPECT_EQ(parser["signed_dropped"], 0);
+  EXPECT_EQ(parser["sequence_gaps"], 0);
+  // Every frame the autopilot sent was signed and believed.
+  EXPECT_EQ(l["signing"]["accepted"], parser["frames"]);
+  EXPECT_NE(read_file(dir_ + "/live.out").find("signing: on (link id 0)"), std::string::npos);
+}
+
+TEST_F(LiveMavlink, SignedLinkAttackIsCountedAndNeverBelieved) {
+  const std::string key = make_key(dir_);
+  // Unsigned HEARTBEATs let through (presence only): the harder case, since
+  // they then reach the vehicle and must not change its believed mode.
+  {
+    std::ofstream profile(dir_ + "/profile.yaml");
+    profile << "mavlink:\n  accept_unsigned_heartbeat: true\n";
+  }
+  const Flight f = fly(dir_,
+                       "--key " + shell_quote(key) +
+                           " --bad-input all --bad-rate 40 --bad-seed 3 --bad-start 0.3 --bad-stop 4",
+                       "--mavlink-key " + shell_quote(key) + " --config " + shell_quote(dir_ + "/profile.yaml"));
+  expect_flown(f);
+  if (HasFatalFailure()) return;
+  expect_signed_clean(f);
+  const json& bad = f.peer["bad_input"];
+  ASSERT_TRUE(bad.is_object()) << f.peer.dump(1).substr(0, 2000);
+  const json& kinds = bad["kinds"];
+  auto frames = [&](const char* kind) { return kinds[kind]["frames"].get<std::uint64_t>(); };
+  for (const char* kind : {"unsigned", "unsigned_heartbeat", "other_key", "replay"}) {
+    EXPECT_GT(kinds[kind]["sent"].get<int>(), 5) << kind;
+  }
+  const json& l = f.summary["vehicle_link"];
+  const json& parser = l["parser"];
+  const json& g = l["signing"];
+  std::cout << "attack sent: " << kinds.dump() << "\nparser " << parser.dump() << "\nsigning " << g.dump()
+            << "\nreceived " << l["received"].dump() << "\nlink " << l["state"] << " in " << l["autopilot_mode"]
+            << ", tgboa's final position (FLU) " << f.summary["control"]["final_position_m"] << "\n";
+  EXPECT_EQ(parser["unsigned_dropped"].get<std::uint64_t>(), frames("unsigned"));
+  EXPECT_EQ(g["unsigned_rejected"].get<std::uint64_t>(), frames("unsigned"));
+  EXPECT_EQ(g["unsigned_accepted"].get<std::uint64_t>(), frames("unsigned_heartbeat"));
+  EXPECT_EQ(g["unsigned_heartbeats_not_believed"].get<std::uint64_t>(), frames("unsigned_heartbeat"));
+  EXPECT_EQ(parser["bad_signature"].get<std::uint64_t>(), frames("other_key"));
+  EXPECT_EQ(parser["replayed"].get<std::uint64_t>(), frames("replay"));
+  EXPECT_EQ(g["replayed"].get<std::uint64_t>(), frames("replay"));
+  EXPECT_EQ(parser["garbage_bytes"], 0);
+  EXPECT_EQ(parser["bad_crc"], 0);
+  EXPECT_EQ(parser["sequence_gaps"], 0) << "the attack's frames are not the autopilot's sequence";
+  // Signed HEARTBEATs only: the POSCTL ones (unsigned, or the replayed first one) changed nothing.
+  // (node goes on sending after tgboa stops, so tgboa heard at most what it sent.)
+  EXPECT_LE(l["received"]["heartbeats"].get<std::uint64_t>(), f.peer["sent"]["0"].get<std::uint64_t>());
+  EXPECT_GE(l["received"]["heartbeats"].get<int>(), kFlightSeconds - 1);
+  EXPECT_EQ(l["autopilot_mode"], "OFFBOARD");
+  int engaged = 0, disengaged = 0;
+  for (const json& e : f.event_lines) {
+    if (e["event"] == "engaged") ++engaged;
+    if (e["event"] == "disengaged") ++disengaged;
+  }
+  EXPECT_EQ(engaged, 1);
+  EXPECT_EQ(disengaged, 0) << "a forged POSCTL heartbeat was believed";
+  EXPECT_LT(l["failsafe"]["max_state_gap_s"].get<double>(), 0.2);
+  EXPECT_LT(f.summary["control"]["final_position_m"][0].get<double>(), bad["forged_north_m"].get<double>() - 50);
+}
+
+TEST_F(LiveMavlink, AKeyFileOthersCanReadIsOneLineAndExit2) {
+  const std::string key = make_key(dir_);
+  ASSERT_EQ(::chmod(key.c_str(), 0644), 0);
+  const auto r = run_command(shell_quote(TGBOA_CLI_PATH) + " live --rtp " + std::to_string(free_udp_port()) +
+                             " --mavlink udpout://127.0.0.1:" + std::to_string(free_udp_port()) +
+                             " --mavlink-key " + shell_quote(key));
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_NE(r.err.find("mavlink.key_file"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("0644"), std::string::npos) << r.err;
+  EXPECT_EQ(r.out, "");
 }
 
 }  // namespace

@@ -33,6 +33,7 @@
 #include "support/run_process.hpp"
 #include "tgboa/mavlink/codec.hpp"
 #include "tgboa/mavlink/messages.hpp"
+#include "tgboa/mavlink/signing.hpp"
 
 namespace tgboa::mavlink {
 namespace {
@@ -866,6 +867,125 @@ TEST_F(PeerInterop, EveryMessageTheSitlSendsDecodesInNodeMavlink) {
   parser.feed(reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size(), [&](const Frame&) { ++ours; });
   EXPECT_EQ(ours, static_cast<std::size_t>(summary["packets"].get<int>()));
   EXPECT_EQ(parser.stats().bad_crc, 0u);
+}
+
+// --- MAVLink 2 signing, both ways: node-mavlink's MavLinkPacketSignature
+// (its own SHA-256, node's crypto) judges our signatures, and our
+// SigningVerifier judges node's. The key is a test's, passed as hex.
+
+SecretKey test_key(std::uint8_t first) {
+  SecretKey k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = static_cast<std::uint8_t>(first + 13 * i);
+  return k;
+}
+
+std::string key_hex(const SecretKey& k) { return to_hex(k.data(), k.size()); }
+
+TEST_F(PeerInterop, NodeMavlinkVerifiesOurSignatures) {
+  const SecretKey key = test_key(1);
+  Signer autopilot_signer(key, 5);
+  Signer companion_signer(key, 0);
+  Encoder autopilot(1, 1);
+  autopilot.set_signer(&autopilot_signer);
+  Encoder companion(42, 197);
+  companion.set_signer(&companion_signer);
+  Stream s;
+  for (int round = 0; round < 2; ++round) {
+    put_all(s, autopilot, round);
+    put_all(s, companion, round);
+  }
+  const std::string path = dir_ + "/signed.bin";
+  {
+    std::ofstream out(path, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(s.bytes().data()), static_cast<std::streamsize>(s.bytes().size()));
+  }
+  const auto r = run_peer("signed.mjs", "verify --key " + key_hex(key) + " --wrong-key " + key_hex(test_key(2)) +
+                                            " " + shell_quote(path));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), s.sent().size() + 1) << r.out << r.err;
+  EXPECT_EQ(lines.back()["crc_errors"], 0);
+  EXPECT_EQ(lines.back()["packets"], s.sent().size());
+  std::map<int, std::uint64_t> last_timestamp;  // by link id: each signer counts up
+  for (std::size_t i = 0; i < s.sent().size(); ++i) {
+    const Sent& sent = s.sent()[i];
+    const json& got = lines[i];
+    const std::string where = "frame " + std::to_string(i) + " (" + sent.what + ")";
+    EXPECT_EQ(got["msgid"], sent.msgid) << where;
+    EXPECT_EQ(got["sysid"], sent.sysid) << where;
+    ASSERT_TRUE(got["signed"].get<bool>()) << where;
+    EXPECT_TRUE(got["matches"].get<bool>()) << where << ": node-mavlink says our signature is wrong";
+    EXPECT_FALSE(got["matches_wrong"].get<bool>()) << where << ": it matches another key";
+    const int link = got["link_id"].get<int>();
+    EXPECT_EQ(link, sent.sysid == 1 ? 5 : 0) << where;
+    const auto t = got["timestamp"].get<std::uint64_t>();
+    EXPECT_GT(t, last_timestamp[link]) << where;
+    last_timestamp[link] = t;
+    // Now, in the specification's units (10 us since 2015), within a minute.
+    const std::uint64_t now = signing_clock_now();
+    EXPECT_LE(t, now + 100'000) << where;
+    EXPECT_GE(t + kNewStreamMaxAge, now) << where;
+  }
+}
+
+TEST_F(PeerInterop, OurVerifierAcceptsNodeMavlinksSignaturesAndRefusesAnotherKey) {
+  const SecretKey key = test_key(7);
+  const std::string path = dir_ + "/node-signed.bin";
+  const auto r = run_peer("signed.mjs", "sign --key " + key_hex(key) + " --other-key " + key_hex(test_key(8)) +
+                                            " --link 3 " + shell_quote(path));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto lines = json_lines(r.out);
+  ASSERT_GE(lines.size(), 2U) << r.out << r.err;
+  lines.pop_back();
+  std::vector<std::uint8_t> bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  Signer local(key, 0);
+  SigningVerifier verifier(local, false);
+  Parser parser;
+  parser.set_verifier(&verifier);
+  std::vector<Frame> got;
+  parser.feed(bytes.data(), bytes.size(), [&](const Frame& f) { got.push_back(f); });
+  std::size_t right = 0, other = 0, same_ms = 0;
+  for (const json& l : lines) {
+    if (l["key"] == "right") ++right;
+    if (l["key"] == "other") ++other;
+    if (l["key"] == "same_ms") ++same_ms;
+  }
+  ASSERT_EQ(right, 4U) << r.out;
+  ASSERT_EQ(other, 1U);
+  ASSERT_EQ(same_ms, 2U);
+  // The four signed with the key, and the first of node's same-millisecond pair.
+  ASSERT_EQ(got.size(), right + 1) << r.out;
+  for (std::size_t i = 0; i < right; ++i) {
+    EXPECT_TRUE(got[i].is_signed);
+    EXPECT_EQ(got[i].msgid, lines[i]["msgid"]) << lines[i];
+    EXPECT_EQ(got[i].signature[0], 3);
+  }
+  EXPECT_EQ(got[0].as<SetPositionTargetLocalNed>().vx, 1.25F);
+  EXPECT_EQ(got[1].as<Heartbeat>().custom_mode, 6U << 16);
+  EXPECT_EQ(got[2].as<CommandLong>().command, mav::kCmdDoSetMode);
+  // Another key: bad_signature. node-mavlink's sign() stamps in milliseconds x 100, so its second frame
+  // of one millisecond repeats the first one's timestamp: replayed.
+  EXPECT_EQ(parser.stats().bad_signature, 1U);
+  EXPECT_EQ(parser.stats().replayed, 1U);
+  EXPECT_EQ(verifier.stats().accepted, right + 1);
+  EXPECT_EQ(parser.stats().bytes, bytes.size());
+  EXPECT_EQ(parser.stats().frame_bytes + parser.stats().dropped_bytes, bytes.size());
+  EXPECT_EQ(parser.stats().garbage_bytes, 0U);
+  EXPECT_EQ(parser.stats().bad_crc, 0U);
+
+  // With a wrong key, not one of them.
+  Signer stranger(test_key(9), 0);
+  SigningVerifier refusing(stranger, true);
+  Parser p2;
+  p2.set_verifier(&refusing);
+  std::size_t delivered = 0;
+  p2.feed(bytes.data(), bytes.size(), [&](const Frame&) { ++delivered; });
+  EXPECT_EQ(delivered, 0U);
+  EXPECT_EQ(p2.stats().bad_signature, lines.size());
 }
 
 }  // namespace

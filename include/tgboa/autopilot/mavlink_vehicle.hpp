@@ -26,6 +26,16 @@
 //   pose (PX4 only enters OFFBOARD while it already receives setpoints).
 // The link never arms or switches mode by itself unless mavlink.engage.
 //
+// Signing (mavlink.key_file set; docs/mavlink.md): the key is read at
+// construction (core::ConfigError, before anything is sent), every frame
+// sent is signed by one Signer (link id mavlink.link_id) that the send
+// thread and the receive thread's SigningVerifier share (its timestamp is
+// one atomic), and only frames signed with the key and newer than their
+// stream's last are delivered. An unsigned HEARTBEAT, let through only with
+// mavlink.accept_unsigned_heartbeat, shows that the autopilot is there
+// (AutopilotStatus::present) and changes nothing that is believed: not its
+// mode, its arming, or whether it was heard.
+//
 // Threading: construct, report() and describe() on the main thread; fly()
 // on the control stage's thread, which alone sends; fly() starts and joins
 // the link's receive thread, which alone parses and publishes the state;
@@ -42,6 +52,7 @@
 #include "tgboa/autopilot/pose_history.hpp"
 #include "tgboa/mavlink/codec.hpp"
 #include "tgboa/mavlink/link.hpp"
+#include "tgboa/mavlink/signing.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/pipeline/vehicle.hpp"
 
@@ -51,7 +62,8 @@ class MavlinkVehicle final : public pipeline::Vehicle {
  public:
   // link: opened by the caller (so a bad URL fails before anything starts).
   // config: the run's camera, vision grid, plan distance, reference speed
-  // and the pipeline's stale/failsafe timeouts.
+  // and the pipeline's stale/failsafe timeouts. Throws core::ConfigError
+  // ("mavlink.key_file") for a key file that cannot be used.
   MavlinkVehicle(std::unique_ptr<mavlink::Link> link, std::string url, const MavlinkParams& params,
                  const pipeline::PipelineConfig& config);
   ~MavlinkVehicle() override;
@@ -63,7 +75,8 @@ class MavlinkVehicle final : public pipeline::Vehicle {
 
   // What the autopilot last said of itself (receive thread writes; any thread reads).
   struct AutopilotStatus {
-    bool heard = false;        // a HEARTBEAT came from the target
+    bool heard = false;        // a believed HEARTBEAT came from the target (signed, when signing)
+    bool present = false;      // any HEARTBEAT from the target, believed or not (unsigned while signing)
     std::uint8_t autopilot = 0;
     std::uint8_t type = 0;
     std::uint8_t base_mode = 0;
@@ -96,13 +109,19 @@ class MavlinkVehicle final : public pipeline::Vehicle {
   double planning_distance_m_;
   double cruise_speed_m_s_;
 
+  // Signing (empty without mavlink.key_file): the signer is used by both
+  // threads (atomic timestamp), the verifier by the receive thread only.
+  std::unique_ptr<mavlink::Signer> signer_;
+  std::unique_ptr<mavlink::SigningVerifier> verifier_;
   mavlink::Encoder encoder_;  // the vehicle thread's
   mavlink::Parser parser_;    // the receive thread's
 
-  mutable std::mutex mutex_;  // guards status_, history_, the parser counters copy
+  mutable std::mutex mutex_;  // guards status_, history_, the parser and signing counters copies
   AutopilotStatus status_;
   PoseHistory history_;
   mavlink::ParserStats parser_stats_;
+  mavlink::SigningStats signing_stats_;
+  std::uint64_t unsigned_heartbeats_ = 0;  // let through (accept_unsigned_heartbeat), not believed
   std::uint64_t foreign_frames_ = 0;
   std::uint64_t ignored_frames_ = 0;
   std::uint64_t heartbeats_received_ = 0;

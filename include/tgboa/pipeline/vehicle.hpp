@@ -55,7 +55,15 @@ struct VehicleLinkReport {
   // Parser counters of the link (codec.hpp ParserStats).
   std::uint64_t rx_bytes = 0, rx_frames = 0, rx_garbage_bytes = 0, rx_bad_crc = 0, rx_unknown_id = 0,
                 rx_truncated = 0, rx_v1_frames = 0, rx_signed_dropped = 0, rx_bad_signature = 0,
-                rx_unknown_incompat = 0, rx_sequence_gaps = 0;
+                rx_replayed = 0, rx_unsigned_dropped = 0, rx_unknown_incompat = 0, rx_sequence_gaps = 0;
+  // MAVLink 2 signing (mavlink.key_file): whether the link signs and
+  // verifies, and the verifier's counters (mavlink/signing.hpp SigningStats).
+  bool signing = false;
+  int signing_link_id = 0;
+  std::uint64_t unsigned_heartbeats = 0;  // accepted unsigned (accept_unsigned_heartbeat), never believed
+  std::uint64_t signing_accepted = 0, signing_bad_signature = 0, signing_replayed = 0,
+                signing_stale_new_stream = 0, signing_streams_full = 0, signing_unsigned_accepted = 0,
+                signing_unsigned_rejected = 0;
   // Frame arrival (CLOCK_MONOTONIC at the decoder) -> its plan's setpoint handed to the link.
   core::LatencyHistogram arrival_to_setpoint;
 };

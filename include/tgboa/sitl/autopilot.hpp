@@ -89,6 +89,11 @@ class Autopilot {
     AutopilotParams autopilot;
     Eigen::Vector3d start_world_m = Eigen::Vector3d::Zero();  // hovering here at t = 0 (FLU)
     double start_yaw_rad = 0.0;                               // FLU yaw (0: facing north)
+    // Signs every frame the autopilot emits (nullptr: unsigned). Must
+    // outlive the autopilot; it may be shared with the receiving thread's
+    // SigningVerifier (its timestamp is atomic). Verifying what comes in is
+    // the parser's job: handle() gets only what the verifier let through.
+    mavlink::Signer* signer = nullptr;
   };
 
   // sink must outlive the autopilot. Throws core::ConfigError for bad settings.

@@ -5,7 +5,12 @@
 //     Autopilot, steps it, sends what it emits over the MAVLink link and
 //     publishes the pose on a pipeline::VehicleFeedback;
 //   - MAVLink receive: link -> parser -> an SPSC ring of frames (full: the
-//     newest frame is dropped and counted);
+//     newest frame is dropped and counted). With sitl.key_file the parser
+//     has a SigningVerifier: a frame not signed with the key (unsigned,
+//     another key) or not newer than its stream's last (a replay) never
+//     reaches the autopilot and is counted (sitl.json mavlink.parser and
+//     mavlink.signing); the physics thread signs what it sends with the
+//     same Signer (link id sitl.link_id);
 //   - camera (demo::WorldStreamer): renders the world from the newest pose
 //     at demo.fps_hz, sends it as RTP (x264, RFC 6051 capture stamps), and
 //     referees the flight with the world's FlightJudge.
@@ -30,6 +35,7 @@
 #include "tgboa/dynamics/vehicle_params.hpp"
 #include "tgboa/ingest/rtp_sender_params.hpp"
 #include "tgboa/mavlink/codec.hpp"
+#include "tgboa/mavlink/signing.hpp"
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/sitl/autopilot.hpp"
 #include "tgboa/world/render_params.hpp"
@@ -69,6 +75,9 @@ struct SitlResult {
   Mode final_mode = Mode::kPosctl;
   AutopilotCounters autopilot;
   mavlink::ParserStats parser;
+  bool signing = false;              // sitl.key_file was set
+  int signing_link_id = 0;
+  mavlink::SigningStats signing_stats;
   std::uint64_t inbox_dropped = 0;
   std::uint64_t bytes_sent = 0;
   std::uint64_t bytes_received = 0;
@@ -84,8 +93,9 @@ struct SitlResult {
   std::string error;               // "" when fine: the first thread failure (link, streaming)
 };
 
-// Opens the link (throws core::ConfigError for a bad URL, std::runtime_error
-// when it cannot be opened: nothing has started then), flies, returns.
+// Reads the signing key (core::ConfigError "sitl.key_file"), opens the link
+// (throws core::ConfigError for a bad URL, std::runtime_error when it cannot
+// be opened: nothing has started then), flies, returns.
 [[nodiscard]] SitlResult run_sitl(const SitlSettings& settings);
 
 // The time limit a flight through `world` gets with these settings.

@@ -4,6 +4,7 @@
 //
 //   autopilot.mjs --listen PORT | --connect HOST:PORT
 //                 [--seconds S (10)] [--auto-offboard] [--sysid N (1)] [--compid N (1)]
+//                 [--key FILE [--link-id N (1)]]
 //                 [--bad-input KINDS|all [--bad-rate HZ (20)] [--bad-seed N (1)]
 //                  [--bad-start S (0)] [--bad-stop S (none)]]
 //
@@ -30,6 +31,14 @@
 // SIGINT): messages received per id, CRC errors, setpoints, OBSTACLE_DISTANCE
 // samples, heartbeats, commands, mode changes, the final state. Exit 0.
 //
+// --key FILE (a `tgboa keygen mavlink` file: 32 bytes, raw or hex) signs
+// every frame it sends with node-mavlink's MavLinkPacketSignature (link id
+// --link-id, 1 by default; timestamps in 10 us units, never repeated) and
+// verifies what it hears by the specification's rules (lib.mjs Verifier):
+// a frame that is unsigned, signed with another key, or not newer than its
+// stream's last is counted (summary `signing`) and not acted on, as a
+// signing PX4 ignores it. The signing kinds of --bad-input need it.
+//
 // --bad-input interleaves bad datagrams into what it sends, HZ of them a
 // second, the kinds in turn (bad_input.mjs lists them and the receiver
 // counter each must land in), from --bad-start to --bad-stop seconds after
@@ -37,14 +46,16 @@
 // already stopping, misses none of it); the summary's bad_input counts what
 // was sent.
 import dgram from 'node:dgram';
+import { createHash } from 'node:crypto';
 import {
   MavLinkPacketSplitter, MavLinkPacketParser, MavLinkProtocolV2, REGISTRY, messageClass, makeMessage,
-  fieldsToJson, parseArgs, stringify,
+  fieldsToJson, parseArgs, stringify, readKeyFile, Signer, Verifier,
 } from './lib.mjs';
 import { makeBadInput, parseKinds } from './bad_input.mjs';
 
 const usage = 'usage: autopilot.mjs --listen PORT | --connect HOST:PORT [--seconds S] [--auto-offboard] '
-  + '[--sysid N] [--compid N] [--bad-input KINDS|all [--bad-rate HZ] [--bad-seed N] [--bad-start S] [--bad-stop S]]\n';
+  + '[--sysid N] [--compid N] [--key FILE [--link-id N]] '
+  + '[--bad-input KINDS|all [--bad-rate HZ] [--bad-seed N] [--bad-start S] [--bad-stop S]]\n';
 let opts;
 try {
   opts = parseArgs(process.argv.slice(2), ['auto-offboard', 'help']);
@@ -68,10 +79,20 @@ if (!(seconds > 0 && seconds <= 3600)) fail('--seconds must be in (0, 3600]');
 const sysid = Number(opts.sysid ?? 1);
 const compid = Number(opts.compid ?? 1);
 if (![sysid, compid].every((v) => Number.isInteger(v) && v >= 1 && v <= 255)) fail('--sysid/--compid: 1..255');
+let signingKey = null;
+if (opts.key !== undefined) {
+  try {
+    signingKey = readKeyFile(opts.key);
+  } catch (e) {
+    fail(`--key: ${e.message}`);
+  }
+}
+const linkId = Number(opts['link-id'] ?? 1);
+if (!Number.isInteger(linkId) || linkId < 0 || linkId > 255) fail('--link-id: 0..255');
 let badKinds = [];
 if (opts['bad-input'] !== undefined) {
   try {
-    badKinds = parseKinds(opts['bad-input']);
+    badKinds = parseKinds(opts['bad-input'], signingKey !== null);
   } catch (e) {
     fail(`--bad-input: ${e.message}`);
   }
@@ -149,7 +170,15 @@ const setMode = (mode, why) => {
 
 // --- Sending.
 const socket = dgram.createSocket('udp4');
-const protocol = new MavLinkProtocolV2(sysid, compid);
+const protocol = new MavLinkProtocolV2(sysid, compid, signingKey ? MavLinkProtocolV2.IFLAG_SIGNED : 0);
+const signer = signingKey ? new Signer(signingKey, linkId) : null;
+const verifier = signingKey ? new Verifier(signingKey) : null;
+const signingCounts = { ok: 0, unsigned: 0, bad_signature: 0, replayed: 0, stale: 0 };
+// The autopilot's own signed frames, for --bad-input replay: its first
+// HEARTBEAT (POSCTL: a receiver that took it again would think the mode
+// changed) and the last second of positions, with when they went out.
+let firstHeartbeat = null;
+const recentPositions = [];
 let seq = 0;
 const nextSeq = () => {
   const s = seq;
@@ -158,12 +187,33 @@ const nextSeq = () => {
 };
 const send = (msgid, values) => {
   if (!remote) return;  // listening, and nobody has spoken yet
-  const frame = protocol.serialize(makeMessage(messageClass(msgid), values), nextSeq());
+  let frame = protocol.serialize(makeMessage(messageClass(msgid), values), nextSeq());
+  if (signer) {
+    frame = signer.sign(frame);
+    if (msgid === 0 && firstHeartbeat === null) firstHeartbeat = frame;
+    if (msgid === 32) {
+      recentPositions.push({ t: now(), frame });
+      if (recentPositions.length > RATE_HZ) recentPositions.shift();
+    }
+  }
   sent[msgid] = (sent[msgid] ?? 0) + 1;
   socket.send(frame, remote.port, remote.address);
 };
-const badInput = badKinds.length ? makeBadInput({ kinds: badKinds, seed: badSeed, sysid, compid, mainSeq: nextSeq })
-  : null;
+const capturedBefore = (seconds) => {
+  const t = now() - seconds;
+  for (let i = recentPositions.length - 1; i >= 0; i--) if (recentPositions[i].t <= t) return recentPositions[i].frame;
+  return null;
+};
+const signingBad = signingKey ? {
+  // An attacker's key: not the link's.
+  otherKey: createHash('sha256').update('not the link key').digest(),
+  linkId,
+  firstHeartbeat: () => firstHeartbeat,
+  capturedBefore,
+} : null;
+const badInput = badKinds.length ? makeBadInput({
+  kinds: badKinds, seed: badSeed, sysid, compid, mainSeq: nextSeq, signing: signingBad,
+}) : null;
 let firstHeardT = null;  // the first datagram from the peer
 const sendBadInput = () => {
   if (!remote || !badInput) return;
@@ -239,6 +289,11 @@ const parser = new MavLinkPacketParser();
 splitter.pipe(parser);
 parser.on('data', (packet) => {
   const { header } = packet;
+  if (verifier) {
+    const verdict = verifier.check(packet);
+    signingCounts[verdict] += 1;
+    if (verdict !== 'ok') return;  // not the key's, or a replay: not acted on
+  }
   received[header.msgid] = (received[header.msgid] ?? 0) + 1;
   const clazz = REGISTRY[header.msgid];
   if (!clazz) return;
@@ -383,6 +438,7 @@ function stop(why) {
     start_position: startPosition,
     position_at_last_setpoint: lastSetpointPosition,
     final_position: position(),
+    signing: signingKey ? { enabled: true, link_id: linkId, ...signingCounts } : { enabled: false },
     bad_input: badInput ? {
       rate_hz: badRate, seed: badSeed, start_s: badStart, stop_s: Number.isFinite(badStop) ? badStop : null,
       ...badInput.summary(),

@@ -27,12 +27,34 @@
 //
 // Every forged state claims the vehicle is 100 m north: a receiver that
 // took one would fly from the wrong place, which the tests can see.
+//
+// With a signing key (autopilot.mjs --key), the kinds of an attacker on a
+// signed link (SIGNED_KINDS; `all` means these then):
+//
+//   kind                what is sent                                     tgboa counter
+//   unsigned            LOCAL_POSITION_NED (x = 100 m), not signed       unsigned_dropped
+//   unsigned_heartbeat  HEARTBEAT (disarmed, POSCTL), not signed         unsigned_dropped, or with
+//                                                                        accept_unsigned_heartbeat let
+//                                                                        through and not believed
+//   other_key           LOCAL_POSITION_NED (x = 100 m), signed with      bad_signature
+//                       another key, a fresh timestamp
+//   replay              a signed frame the autopilot sent before, again: replayed
+//                       its first HEARTBEAT (POSCTL) and its position
+//                       of >= 0.2 s ago, in turn
+//
+// They carry sequence numbers of their own: a receiver tracks the signed
+// stream's sequence over what it accepted only.
 import {
-  MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSignature, x25crc, messageClass, makeMessage,
+  MavLinkProtocolV1, MavLinkProtocolV2, MavLinkPacketSignature, x25crc, messageClass, makeMessage, Signer,
 } from './lib.mjs';
 
 export const KINDS = ['random', 'bad_crc', 'cut', 'v1', 'unknown_id', 'signed', 'overlong', 'bad_incompat', 'foreign'];
+export const SIGNED_KINDS = ['unsigned', 'unsigned_heartbeat', 'other_key', 'replay'];
 export const COUNTER = {
+  unsigned: 'unsigned_dropped',
+  unsigned_heartbeat: 'unsigned_dropped',
+  other_key: 'bad_signature',
+  replay: 'replayed',
   random: 'garbage_bytes',
   bad_crc: 'bad_crc',
   cut: 'bad_crc',
@@ -69,19 +91,27 @@ const cleanFrom = (buf, from) => {
   return true;
 };
 
-// parseList('all' | 'a,b') -> kinds; throws on an unknown kind.
-export function parseKinds(text) {
-  if (text === 'all') return [...KINDS];
+// parseKinds('all' | 'a,b', signing) -> kinds; throws on an unknown kind,
+// and on a signing kind without a key.
+export function parseKinds(text, signing = false) {
+  if (text === 'all') return signing ? [...SIGNED_KINDS] : [...KINDS];
   const kinds = text.split(',').filter(Boolean);
-  for (const k of kinds) if (!KINDS.includes(k)) throw new Error(`unknown bad input kind ${k} (${KINDS.join(', ')}, all)`);
+  for (const k of kinds) {
+    if (SIGNED_KINDS.includes(k) && !signing) throw new Error(`${k} needs --key`);
+    if (!KINDS.includes(k) && !SIGNED_KINDS.includes(k)) {
+      throw new Error(`unknown bad input kind ${k} (${[...KINDS, ...SIGNED_KINDS].join(', ')}, all)`);
+    }
+  }
   return kinds;
 }
 
 // The generator: next(now_s, seq) returns the next datagram(s) of the
 // rotation ([{kind, bytes}]); summary() the counts. `mainSeq` hands out the
 // autopilot's own sequence numbers (unknown ids are real traffic of the
-// autopilot, as PX4's SYS_STATUS is).
-export function makeBadInput({ kinds, seed, sysid, compid, mainSeq }) {
+// autopilot, as PX4's SYS_STATUS is). `signing` (with --key): {otherKey,
+// linkId, firstHeartbeat(), capturedBefore(seconds)}: the key an attacker
+// signs with, and the autopilot's own signed frames to replay.
+export function makeBadInput({ kinds, seed, sysid, compid, mainSeq, signing = null }) {
   const rand = prng(seed);
   const counts = Object.fromEntries(kinds.map((k) => [k, { sent: 0, frames: 0, bytes: 0, counter: COUNTER[k] }]));
   let turn = 0;
@@ -113,6 +143,14 @@ export function makeBadInput({ kinds, seed, sysid, compid, mainSeq }) {
   const v2Signed = new MavLinkProtocolV2(sysid, compid, MavLinkProtocolV2.IFLAG_SIGNED);
   const v1 = new MavLinkProtocolV1(sysid, compid);
   const foreign = new MavLinkProtocolV2(FOREIGN_SYSID, 1);
+  const attacker = signing ? new Signer(signing.otherKey, signing.linkId) : null;
+  let replayTurn = 0;
+  let attackSeq = 0;
+  const nextAttackSeq = () => {
+    const q = attackSeq;
+    attackSeq = (attackSeq + 1) & 0xff;
+    return q;
+  };
   const disarmedPosctl = () => ({
     custom_mode: 3 << 16, type: 2, autopilot: 12, base_mode: 1, system_status: 4, mavlink_version: 3,
   });
@@ -198,11 +236,22 @@ export function makeBadInput({ kinds, seed, sysid, compid, mainSeq }) {
     },
   };
 
+  build.unsigned = (tMs) => [v2.serialize(makeMessage(messageClass(32), forgedPosition(tMs, 0)), nextAttackSeq())];
+  build.unsigned_heartbeat = () => [v2.serialize(makeMessage(messageClass(0), disarmedPosctl()), nextAttackSeq())];
+  build.other_key = (tMs) => [attacker.sign(
+    v2Signed.serialize(makeMessage(messageClass(32), forgedPosition(tMs, 0)), nextAttackSeq()))];
+  build.replay = () => {
+    replayTurn += 1;
+    const f = replayTurn % 2 === 1 ? signing.firstHeartbeat() : signing.capturedBefore(0.2);
+    return f ? [Buffer.from(f)] : [];
+  };
+
   return {
     next(tMs) {
       const kind = kinds[turn % kinds.length];
       turn += 1;
       const datagrams = build[kind](tMs);
+      if (datagrams.length === 0) return [];  // nothing to replay yet: not sent, not counted
       const c = counts[kind];
       c.sent += 1;
       for (const d of datagrams) {

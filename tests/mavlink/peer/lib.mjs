@@ -1,6 +1,7 @@
 // Shared helpers of the peer scripts: node-mavlink's registries, message
 // values <-> JSON with common.xml's field names, and JSON that keeps what
 // plain JSON.stringify loses (uint64 as exact integers, NaN and infinities).
+import { readFileSync } from 'node:fs';
 import { createRequire } from 'node:module';
 
 const require = createRequire(import.meta.url);
@@ -132,4 +133,85 @@ export function parseArgs(argv, flags = []) {
     }
   }
   return opts;
+}
+
+// --- MAVLink 2 signing with node-mavlink's own MavLinkPacketSignature
+// (SHA-256 over the raw 32-byte key + the frame, the first 48 bits).
+// node-mavlink's key(passphrase) hashes a passphrase into a key; a key file
+// (`tgboa keygen mavlink`) holds the key itself, so it is used as is. Its
+// sign()/sendSigned() take the timestamp in milliseconds and multiply by
+// 100: frames signed in the same millisecond get the same timestamp, which
+// a receiver must refuse as a replay. So the signer here counts in the
+// specification's 10 us units and never repeats one.
+export const SIGNING_EPOCH_MS = Date.UTC(2015, 0, 1);
+export const signingNow = () => (Date.now() - SIGNING_EPOCH_MS) * 100;
+
+// A key file as tgboa reads it: 32 raw bytes or 64 hex digits (whitespace allowed).
+export function readKeyFile(path) {
+  const raw = readFileSync(path);
+  if (raw.length === 32) return raw;
+  const hex = raw.toString('latin1').replace(/\s+/g, '');
+  if (!/^[0-9a-fA-F]{64}$/.test(hex)) throw new Error(`${path}: not a 32-byte key (raw or 64 hex digits)`);
+  return Buffer.from(hex, 'hex');
+}
+
+export function keyFromHex(hex) {
+  if (!/^[0-9a-fA-F]{64}$/.test(hex)) throw new Error('a key is 64 hex digits');
+  return Buffer.from(hex, 'hex');
+}
+
+// Appends link id, timestamp (10 us units) and signature to `frame`, which
+// must have been serialized with incompat flag 0x01 (it is in the CRC).
+export function appendSignature(frame, key, linkId, timestamp) {
+  const out = Buffer.concat([frame, Buffer.alloc(MavLinkPacketSignature.SIGNATURE_LENGTH)]);
+  const sig = new MavLinkPacketSignature(out);
+  sig.linkId = linkId;
+  sig.timestamp = timestamp;
+  sig.signature = sig.calculate(key);
+  return out;
+}
+
+export class Signer {
+  constructor(key, linkId) {
+    this.key = key;
+    this.linkId = linkId;
+    this.last = 0;
+  }
+
+  nextTimestamp() {
+    this.last = Math.max(signingNow(), this.last + 1);
+    return this.last;
+  }
+
+  sign(frame) { return appendSignature(frame, this.key, this.linkId, this.nextTimestamp()); }
+}
+
+// The receiving rules of the specification, for what node hears: a signed
+// frame must match the key and be newer than its (sysid, compid, link id)
+// stream's last; a new stream may be at most a minute behind the newest
+// timestamp seen or the clock. check() says which: 'ok', 'unsigned',
+// 'bad_signature', 'replayed' or 'stale'.
+export class Verifier {
+  constructor(key) {
+    this.key = key;
+    this.streams = new Map();
+    this.local = 0;
+  }
+
+  check(packet) {
+    const sig = packet.signature;
+    if (!sig) return 'unsigned';
+    if (!sig.matches(this.key)) return 'bad_signature';
+    const id = `${packet.header.sysid}/${packet.header.compid}/${sig.linkId}`;
+    const t = sig.timestamp;
+    const last = this.streams.get(id);
+    if (last !== undefined) {
+      if (t <= last) return 'replayed';
+    } else if (t + 6000000 < Math.max(this.local, signingNow())) {
+      return 'stale';
+    }
+    this.streams.set(id, t);
+    this.local = Math.max(this.local, t);
+    return 'ok';
+  }
 }
