@@ -7,18 +7,25 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <sys/stat.h>
+
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <limits>
 #include <mutex>
 #include <random>
 #include <thread>
 #include <vector>
 
+#include "support/run_process.hpp"
 #include "tgboa/autopilot/mavlink_vehicle.hpp"
 #include "tgboa/core/clock.hpp"
+#include "tgboa/core/config_error.hpp"
+#include "tgboa/core/key_file.hpp"
 #include "tgboa/mavlink/codec.hpp"
 #include "tgboa/mavlink/link.hpp"
+#include "tgboa/mavlink/signing.hpp"
 
 namespace tgboa::autopilot {
 namespace {
@@ -60,6 +67,13 @@ class TestAutopilot {
     if (tx_.joinable()) tx_.join();
   }
   [[nodiscard]] std::string url() const { return "udpout://127.0.0.1:" + std::to_string(port_); }
+
+  // Signs what it streams and verifies what it hears (before start_streaming()).
+  void sign_with(mavlink::Signer& signer, mavlink::SigningVerifier& verifier) {
+    encoder_.set_signer(&signer);
+    std::lock_guard lock(mutex_);
+    parser_.set_verifier(&verifier);
+  }
 
   // Streams HEARTBEAT (10 Hz here, to notice mode changes fast), LOCAL_POSITION_NED and ATTITUDE at 50 Hz.
   void start_streaming() {
@@ -350,6 +364,99 @@ TEST(MavlinkVehicle, NeverChangesTheModeUnlessEngageIsSet) {
   EXPECT_FLOAT_EQ(c.param2, static_cast<float>(mav::kPx4MainModeOffboard));
   EXPECT_EQ(c.target_system, 1);
   EXPECT_GE(ap.setpoints_.size(), 20u);
+}
+
+// A signed link: the vehicle's send thread signs and its receive thread
+// verifies with one Signer (TSan watches the two here). Frames that are
+// unsigned or signed with another key are counted and never believed; an
+// unsigned HEARTBEAT let through says the autopilot is present and changes
+// neither its mode nor its arming.
+TEST(MavlinkVehicle, ASignedLinkBelievesOnlyTheKeysFrames) {
+  const std::string dir = testing::make_temp_dir("mavlink-vehicle-key");
+  const std::string key_path = dir + "/link.key";
+  core::write_key_file(key_path, mavlink::kSecretKeyLength, false, "test");
+  std::vector<std::uint8_t> bytes = core::read_key_file(key_path, mavlink::kSecretKeyLength, "test");
+  mavlink::SecretKey key{};
+  ASSERT_TRUE(mavlink::take_secret_key(bytes, key));
+  mavlink::Signer ap_signer(key, 1);
+  mavlink::SigningVerifier ap_verifier(ap_signer, false);
+  TestAutopilot ap;
+  ap.sign_with(ap_signer, ap_verifier);
+  ap.offboard_.store(true);
+  MavlinkParams params;
+  params.key_file = key_path;
+  params.accept_unsigned_heartbeat = true;
+  FlyingVehicle v(ap.url(), params);
+  EXPECT_NE(v.vehicle().describe().find("signed, link id 0"), std::string::npos) << v.vehicle().describe();
+  ap.start_streaming();
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().engaged && ap.setpoints_.size() >= 5; }));
+
+  mavlink::Encoder plain(1, 1);
+  mavlink::SecretKey other = key;
+  other[31] ^= 1;
+  mavlink::Signer other_signer(other, 1);
+  mavlink::Encoder forger(1, 1);
+  forger.set_signer(&other_signer);
+  mavlink::Heartbeat disarmed;
+  disarmed.type = mav::kTypeQuadrotor;
+  disarmed.autopilot = mav::kAutopilotPx4;
+  disarmed.base_mode = mav::kModeFlagCustomModeEnabled;
+  disarmed.custom_mode = mav::kPx4MainModePosctl << mav::kPx4MainModeShift;
+  mavlink::LocalPositionNed far;
+  far.x = 100.0f;
+  constexpr int kEach = 20;
+  for (int i = 0; i < kEach; ++i) {
+    ap.send(disarmed, &plain);
+    ap.send(far, &plain);
+    ap.send(far, &forger);
+    ap.send(disarmed, &forger);
+    std::this_thread::sleep_for(5ms);
+  }
+  std::this_thread::sleep_for(300ms);
+  const MavlinkVehicle::AutopilotStatus st = v.vehicle().status();
+  EXPECT_TRUE(st.present);
+  EXPECT_TRUE(st.heard);
+  EXPECT_TRUE(st.armed) << "an unsigned or forged HEARTBEAT disarmed it";
+  EXPECT_TRUE(st.engaged) << "an unsigned or forged HEARTBEAT switched it to POSCTL";
+  EXPECT_NEAR(st.pose.p_world_m.x(), 1.0, 1e-6);
+  v.stop();
+  EXPECT_EQ(v.error_, "");
+  pipeline::ControlStats stats;
+  v.vehicle().report(stats);
+  EXPECT_TRUE(stats.link.signing);
+  EXPECT_EQ(stats.link.unsigned_heartbeats, static_cast<std::uint64_t>(kEach));
+  EXPECT_EQ(stats.link.rx_unsigned_dropped, static_cast<std::uint64_t>(kEach));
+  EXPECT_EQ(stats.link.rx_bad_signature, static_cast<std::uint64_t>(2 * kEach));
+  EXPECT_EQ(stats.link.signing_unsigned_accepted, static_cast<std::uint64_t>(kEach));
+  EXPECT_GT(stats.link.signing_accepted, 10u);
+  EXPECT_EQ(stats.link.rx_replayed, 0u);
+  // Everything the vehicle sent was signed with the key, and fresh.
+  std::lock_guard lock(ap.mutex_);
+  EXPECT_GT(ap_verifier.stats().accepted, 10u);
+  EXPECT_EQ(ap.parser_.stats().bad_signature, 0u);
+  EXPECT_EQ(ap.parser_.stats().replayed, 0u);
+  EXPECT_EQ(ap.parser_.stats().unsigned_dropped, 0u);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(MavlinkVehicle, AKeyFileThatCannotBeUsedIsAConfigErrorAtConstruction) {
+  const std::string dir = testing::make_temp_dir("mavlink-vehicle-badkey");
+  const std::string key_path = dir + "/link.key";
+  core::write_key_file(key_path, mavlink::kSecretKeyLength, false, "test");
+  ASSERT_EQ(::chmod(key_path.c_str(), 0644), 0);
+  TestAutopilot ap;
+  MavlinkParams params;
+  params.key_file = key_path;
+  pipeline::PipelineConfig config;
+  try {
+    MavlinkVehicle vehicle(mavlink::open_link(ap.url()), ap.url(), params, config);
+    ADD_FAILURE() << "a key file others may read was accepted";
+  } catch (const core::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("mavlink.key_file"), std::string::npos) << what;
+    EXPECT_EQ(what.find('\n'), std::string::npos) << what;
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(MavlinkVehicle, OdometryAloneGivesThePoseInFlu) {
