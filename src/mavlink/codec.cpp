@@ -161,7 +161,10 @@ Parser::Outcome Parser::finish_v2() noexcept {
     // whole frame goes: a PX4 link carries many messages this codec does not
     // decode, and rescanning them would report their bytes as garbage.
     ++stats_.unknown_id;
-    track_sequence(f[5], f[6], f[4]);
+    // On a signed link an unsigned frame is anyone's. A signed one is
+    // tracked unchecked: verifying it would cost a hash for every unknown
+    // frame of a PX4 link, for the sake of a counter.
+    if (verifier_ == nullptr || (f[2] & kIncompatSigned) != 0) track_sequence(f[5], f[6], f[4]);
     return Outcome::kConsumed;
   }
   if (!crc_matches(f, kHeaderLength + len, info->crc_extra)) {
@@ -226,7 +229,8 @@ Parser::Outcome Parser::finish_v1() noexcept {
     return Outcome::kRejected;
   }
   ++stats_.v1_frames;
-  track_sequence(f[3], f[4], f[2]);
+  // MAVLink 1 cannot be signed: on a signed link it is anyone's.
+  if (verifier_ == nullptr) track_sequence(f[3], f[4], f[2]);
   return Outcome::kConsumed;
 }
 

@@ -457,6 +457,34 @@ TEST_F(Signing, UnsignedFramesAreDroppedUnlessHeartbeatsAreAllowed) {
   EXPECT_EQ(feed(open, sp).size(), 1U);
 }
 
+// On a signed link, MAVLink 1 and unsigned frames of unknown ids are
+// dropped as before, but say nothing of a peer's sequence: anyone can send
+// them in its name.
+TEST_F(Signing, UnsignedFramesOfAnyKindStayOutOfTheSequenceCount) {
+  const Bytes v1 = {0xfe, 0x09, 0x09, 0x01, 0x01, 0x00, 0x00, 0x00, 0x06, 0x00,
+                    0x02, 0x0c, 0x89, 0x04, 0x03, 0x19, 0x26};  // HEARTBEAT seq 9 (codec_test.cpp)
+  Encoder plain(1, 1);
+  std::array<std::uint8_t, kMaxFrameLength> out{};
+  const std::uint8_t payload[4] = {1, 2, 3, 4};
+  const std::size_t n = plain.frame(0xBEEF42, 0, payload, sizeof payload, out);
+  const Bytes unknown(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(n));
+  Signer local(key_of(15), 0, &test_clock);
+  SigningVerifier verifier(local, false);
+  Parser p;
+  p.set_verifier(&verifier);
+  EXPECT_TRUE(feed(p, v1).empty());
+  EXPECT_TRUE(feed(p, unknown).empty());
+  EXPECT_EQ(p.stats().v1_frames, 1U);
+  EXPECT_EQ(p.stats().unknown_id, 1U);
+  EXPECT_EQ(p.peer_count(), 0U);
+  expect_accounted(p);
+  // Without a verifier both are tracked, as before.
+  Parser open;
+  EXPECT_TRUE(feed(open, v1).empty());
+  EXPECT_TRUE(feed(open, unknown).empty());
+  EXPECT_EQ(open.peer_count(), 1U);
+}
+
 // A live stream under attack, in random chunks: every kind of bad frame
 // lands in its counter, the good ones all arrive, every byte is accounted.
 TEST_F(Signing, AMixedStreamIsSortedIntoItsCountersInAnyChunking) {

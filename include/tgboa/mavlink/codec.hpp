@@ -146,7 +146,8 @@ struct ParserStats {
 // Sequence tracking for one (sysid, compid), over every frame consumed whole
 // (delivered, v1, unknown id, signed without a verifier) but one whose
 // signature the verifier rejected or refused (it may not be that peer's),
-// and, with a verifier, but an unsigned one (anyone can send it). A gap is
+// and, with a verifier, but an unsigned or MAVLink 1 one (anyone can send
+// it; a signed frame of an unknown id is still tracked, unchecked). A gap is
 // (seq - last_seq - 1) mod 256, so a repeated sequence number counts 255.
 struct PeerStats {
   std::uint8_t sysid = 0;
