@@ -55,6 +55,10 @@ class SrtpCli : public ::testing::Test {
   std::string key_;
 };
 
+// Of the about 270 frames of the 3 s run: most, and half that under ASan
+// (its receiver drops frames for want of a slot on two shared cores).
+constexpr int kDecidedAtLeast = ingest::testing::kUnderAsan ? 60 : 150;
+
 void expect_one_line_usage_error(const std::string& command, const std::string& fragment) {
   const auto r = run_command(command);
   EXPECT_EQ(r.exit_code, 2) << command << "\n" << r.err;
@@ -70,7 +74,7 @@ TEST_F(SrtpCli, TgboaSendWithTheKeyIsDecidedByLive) {
   EXPECT_GT(srtp["packets"].get<int>(), 100) << srtp.dump();
   EXPECT_EQ(srtp["auth_failures"].get<int>(), 0) << srtp.dump();
   if (!ingest::testing::kUnderTsan) {
-    EXPECT_GT(s["frames"]["processed"].get<int>(), 150);
+    EXPECT_GT(s["frames"]["processed"].get<int>(), kDecidedAtLeast);
   }
 }
 
@@ -82,7 +86,7 @@ TEST_F(SrtpCli, TheLoopbackScriptWithSrtpKeyIsDecidedByLive) {
   EXPECT_GT(srtp["packets"].get<int>(), 100) << srtp.dump();
   EXPECT_EQ(srtp["auth_failures"].get<int>(), 0) << srtp.dump();
   if (!ingest::testing::kUnderTsan) {
-    EXPECT_GT(s["frames"]["processed"].get<int>(), 150);
+    EXPECT_GT(s["frames"]["processed"].get<int>(), kDecidedAtLeast);
   }
 }
 
