@@ -243,7 +243,8 @@ TEST_F(Srtp, ReplayedPacketsDecideNothingNewAndAreCountedAsReplays) {
     const auto early = tap.recent(testing::UdpFaultRelay::kRecentKept);
     testing::stream_layouts(s, scene, 45, kFrames - 45, base);
     (void)s.finish();
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    // Until the receiver has worked through what was sent (slowly under TSan).
+    std::this_thread::sleep_for(std::chrono::milliseconds(kUnderTsan ? 3000 : 300));
     const auto late = tap.recent(testing::UdpFaultRelay::kRecentKept);
     frames_before_replay = source.stats().frames;
     srtp_before_replay = source.stats().srtp_packets;
@@ -326,7 +327,12 @@ TEST_F(Srtp, ForgedSsrcsAreCountedAndNeverDecided) {
   ASSERT_TRUE(run.result.source_end.ok) << run.result.source_end.message;
   EXPECT_GT(plain[3], 100u);
   EXPECT_GT(flood, 900u);
-  EXPECT_GE(s.srtp_auth_failures, flood + plain[3]) << "the other key's packets come on top";
+  // Under TSan the socket can overflow while the slowed streaming thread
+  // catches up; a datagram lost there never reaches srtpdec.
+  if (!kUnderTsan) {
+    EXPECT_GE(s.srtp_auth_failures, flood + plain[3]) << "the other key's packets come on top";
+  }
+  EXPECT_GT(s.srtp_auth_failures, 0u);
   EXPECT_EQ(s.srtp_streams_refused, 0u) << "failed streams are evicted";
   EXPECT_EQ(c.right, c.records) << c.first_wrong;
   EXPECT_GE(c.records, rate_required(kFrames, 0.95));
@@ -354,7 +360,12 @@ TEST_F(Srtp, StreamsBeyondSrtpMaxStreamsAreRefused) {
   print("max streams 1", run.result, c);
   const auto& s = run.result.source_stats;
   ASSERT_TRUE(run.result.source_end.ok) << run.result.source_end.message;
-  EXPECT_EQ(s.srtp_streams_refused, flood);
+  if (kUnderTsan) {
+    EXPECT_LE(s.srtp_streams_refused, flood);  // the socket may overflow there
+    EXPECT_GT(s.srtp_streams_refused, 0u);
+  } else {
+    EXPECT_EQ(s.srtp_streams_refused, flood);
+  }
   EXPECT_EQ(s.srtp_auth_failures, 0u);
   EXPECT_EQ(c.right, c.records) << c.first_wrong;
   EXPECT_GE(c.records, rate_required(kFrames, 0.95));
@@ -384,7 +395,11 @@ TEST_F(Srtp, CorruptedPayloadsAreRejectedAndNothingWrongIsDecided) {
   ASSERT_TRUE(run.result.source_end.ok) << run.result.source_end.message;
   const testing::RelayCounters rc = relay.counters();
   EXPECT_GT(rc.corrupted, 0u);
-  EXPECT_EQ(s.srtp_auth_failures, rc.corrupted) << "each corrupted packet, and only those, fails";
+  if (kUnderTsan) {
+    EXPECT_LE(s.srtp_auth_failures, rc.corrupted);  // the socket may overflow there
+  } else {
+    EXPECT_EQ(s.srtp_auth_failures, rc.corrupted) << "each corrupted packet, and only those, fails";
+  }
   EXPECT_EQ(s.srtp_replays, 0u);
   EXPECT_EQ(c.right, c.records) << c.first_wrong;
   if (!kUnderTsan) {
