@@ -53,6 +53,14 @@ inline std::size_t required_frames(int sent, double fraction) {
   return static_cast<std::size_t>(fraction * sent + 0.999);
 }
 
+// required_frames for a live pipeline behind a relay: under ASan the decoder
+// and the relay run several times slower, and on the two shared cores the
+// live path then drops many frames at the appsink (docs/testing.md), so the
+// fraction is halved there; every frame that arrives is still checked.
+inline std::size_t rate_required(int sent, double fraction) {
+  return required_frames(sent, kUnderAsan ? fraction / 2 : fraction);
+}
+
 // A bound on a reaction time: as given, or 1 s under TSan.
 template <class Duration>
 inline std::chrono::nanoseconds reaction_bound(Duration normal) {

@@ -44,14 +44,7 @@ using testing::kLayouts;
 
 constexpr int kFrames = 270;  // 3 s at 90 fps
 
-// Under ASan the decoder and the relay run several times slower: on the two
-// shared cores the live path then drops many frames at the appsink
-// (docs/testing.md), so the rate expectations are halved there, as they are
-// relaxed under TSan; every frame that arrives is still checked.
-using ingest::testing::kUnderAsan;
-std::size_t rate_required(int sent, double fraction) {
-  return required_frames(sent, kUnderAsan ? fraction / 2 : fraction);
-}
+using ingest::testing::rate_required;
 
 class Faults : public ::testing::Test {
  protected:

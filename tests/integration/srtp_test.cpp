@@ -38,6 +38,7 @@ namespace {
 using ingest::testing::HardDeadline;
 using ingest::testing::kUnderAsan;
 using ingest::testing::kUnderTsan;
+using ingest::testing::rate_required;
 using ingest::testing::required_frames;
 using testing::config_for;
 using testing::free_of;
@@ -46,10 +47,6 @@ using testing::kLayouts;
 
 constexpr int kFrames = 270;  // 3 s at 90 fps
 
-// As fault_test: under ASan the live path drops frames for want of a slot.
-std::size_t rate_required(int sent, double fraction) {
-  return required_frames(sent, kUnderAsan ? fraction / 2 : fraction);
-}
 
 struct Check {
   std::size_t records = 0;
