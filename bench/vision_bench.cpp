@@ -9,6 +9,7 @@
 
 #include <opencv2/imgproc.hpp>
 #include <map>
+#include <string>
 #include <vector>
 
 #include "support/synthetic_frames.hpp"
@@ -16,6 +17,7 @@
 #include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
+#include "tgboa/vision/simd_targets.hpp"
 
 namespace {
 
@@ -278,6 +280,59 @@ void BM_Chain(benchmark::State& state) {
   report(state, allocs);
 }
 BENCHMARK(BM_Chain)->Apply(set_size_args);
+
+// The chain as it was before the label stage thresholded the frame itself:
+// Binarizer::process writes the mask, the labeller reads it back. Beside
+// BM_Chain (the fused path the pipeline and analyze run), what the fusion buys.
+void BM_ChainMaskPath(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const int w = set.gray[0].cols;
+  const int h = set.gray[0].rows;
+  const vision::RegionGrid grid(w, h, vision::VisionParams{}.grid_rows, vision::VisionParams{}.grid_cols);
+  vision::Binarizer binarizer;
+  vision::ComponentLabeller labeller(w, h);
+  vision::RegionCorrelator correlator(vision::VisionParams{});
+  correlator.reserve(w, h);
+  core::ImageBuffer mask(w, h);
+  vision::Occupancy occupancy;
+  bench::StockChain chain;
+  for (const auto& g : set.gray) {
+    const int t = binarizer.process(vision::gray_view_of(g), mask);
+    correlator.process(labeller.process(mask.view()), grid, occupancy);
+    bool same = t == chain.run(g, grid);
+    for (std::size_t r = 0; r < chain.counts().size(); ++r) same = same && chain.counts()[r] == occupancy.overlap_px[r];
+    if (!same) {
+      state.SkipWithError("mask path differs from OpenCV");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    binarizer.process(vision::gray_view_of(set.gray[i++ % kFrames]), mask);
+    correlator.process(labeller.process(mask.view()), grid, occupancy);
+    benchmark::DoNotOptimize(occupancy.overlap_px.data());
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_ChainMaskPath)->Apply(set_size_args);
+
+// BM_Chain at 640x480 on each SIMD target this CPU supports (Highway's
+// dynamic dispatch pinned to one), SCALAR being the same source with no
+// vectors: what SIMD buys, in one binary, on the same frames.
+void BM_ChainOnTarget(benchmark::State& state, std::int64_t target) {
+  vision::pin_simd_target(target);
+  BM_Chain(state);
+  vision::pin_simd_target(0);
+}
+const bool kTargetsRegistered = [] {
+  for (const vision::SimdTarget& t : vision::supported_simd_targets()) {
+    benchmark::RegisterBenchmark((std::string("BM_ChainOnTarget/") + t.name).c_str(), BM_ChainOnTarget, t.bit)
+        ->Args({640, 480})
+        ->Unit(benchmark::kMicrosecond);
+  }
+  return true;
+}();
 
 // The stock chain as a user would write it from a decoded BGR frame.
 void stock_chain(const cv::Mat* bgr, const cv::Mat& gray_in, const vision::RegionGrid& grid, cv::Mat& gray,

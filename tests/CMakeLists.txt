@@ -33,8 +33,8 @@ target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests
 tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_test.cpp core/spsc_ring_test.cpp
                core/pacer_test.cpp core/printable_test.cpp core/key_file_test.cpp LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
-               vision/correlator_test.cpp vision/gray_view_of_test.cpp LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS}
-               tgboa_bench LABELS unit)
+               vision/correlator_test.cpp vision/gray_view_of_test.cpp vision/fused_label_test.cpp
+               LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS} tgboa_bench tgboa_alloc_counter LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
                LIBS tgboa_plan LABELS unit)
 # The report module (src/report): analyze's text, JSON and overlay, image loading, the plan-file reader.

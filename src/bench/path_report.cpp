@@ -29,8 +29,8 @@ PathReport ours_report(const std::string& key, const std::string& title, const P
   r.key = key;
   r.title = title;
   r.stages = {{"ingest", "ingest (copy Y plane into a slot)", {}, {}},
-              {"binarize", "binarize (histogram, Otsu, mask)", {}, {}},
-              {"label", "label (runs, union-find, stats)", {}, {}},
+              {"binarize", "binarize (histogram, Otsu)", {}, {}},
+              {"label", "label (threshold+runs, union-find, stats)", {}, {}},
               {"correlate", "correlate (13 regions)", {}, {}},
               {"plan", "plan (select, trajectory, mailbox)", {}, {}},
               {"vision", "vision chain (binarize..correlate)", {}, {}},

@@ -344,6 +344,8 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
   PlanInbox inbox(s.mailbox, s.abort);
 
   vision::Binarizer binarizer(config.vision);
+  // Read by the label stage; fixed at construction, so no hand-over needed.
+  const vision::Polarity polarity = binarizer.polarity();
   vision::RegionCorrelator correlator(config.vision);
   correlator.reserve(config.pipeline.max_width_px, config.pipeline.max_height_px);
 
@@ -362,13 +364,16 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
     StageThreads threads(s);
     threads.start("binarize", [&] {
       stage_loop(s, s.to_binarize, &s.to_label, [&](FrameSlot& slot, SlotIndex) {
-        slot.threshold = binarizer.process(slot.gray.view(), slot.mask);
+        // The decision alone: the label stage thresholds the frame as it
+        // extracts runs, so no mask is written and read back in between.
+        slot.decision = binarizer.decide(slot.gray.view());
+        slot.threshold = slot.decision.threshold;
         slot.t.binarized_ns = core::monotonic_ns();
       });
     });
     threads.start("label", [&] {
       stage_loop(s, s.to_label, &s.to_correlate, [&](FrameSlot& slot, SlotIndex) {
-        slot.components = slot.labeller.process(slot.mask.view());
+        slot.components = slot.labeller.process(slot.gray.view(), slot.decision, polarity);
         slot.t.labelled_ns = core::monotonic_ns();
       });
     });

@@ -28,7 +28,6 @@ void FrameAnalyzer::prepare(int width_px, int height_px) {
   auto planner = std::make_unique<TrajectoryPlanner>(plan_params_, camera_params_, *grid);
   planner_ = std::move(planner);  // the old planner refers to the old grid: replace it first
   grid_ = std::move(grid);
-  mask_.reserve(width_px, height_px);
   labeller_.reserve(width_px, height_px);
   correlator_.reserve(width_px, height_px);
 }
@@ -36,9 +35,12 @@ void FrameAnalyzer::prepare(int width_px, int height_px) {
 const FrameAnalysis& FrameAnalyzer::analyze(const core::GrayView& gray, int forced_region_id, int current_index) {
   prepare(gray.width_px, gray.height_px);
   const auto t0 = Clock::now();
-  result_.threshold = binarizer_.process(gray, mask_);
+  // As the pipeline's stages: the decision, then the labeller thresholds the
+  // frame itself while it extracts runs (no mask is written).
+  const vision::BinarizeDecision decision = binarizer_.decide(gray);
+  result_.threshold = decision.threshold;
   const auto t1 = Clock::now();
-  result_.components = labeller_.process(mask_.view());
+  result_.components = labeller_.process(gray, decision, binarizer_.polarity());
   const auto t2 = Clock::now();
   correlator_.process(result_.components, *grid_, result_.occupancy);
   const auto t3 = Clock::now();

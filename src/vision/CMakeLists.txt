@@ -1,11 +1,12 @@
-add_library(tgboa_vision STATIC otsu.cpp components.cpp region_grid.cpp correlator.cpp)
-target_link_libraries(tgboa_vision PUBLIC tgboa_core)
-# GCC's -O2 uses the "very cheap" vectoriser cost model, which leaves the
-# per-pixel threshold loop scalar (it needs an epilogue); the dynamic model
-# vectorises it (BM_Otsu in bench/vision_bench.cpp shows the difference).
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  target_compile_options(tgboa_vision PRIVATE -fvect-cost-model=dynamic)
-endif()
+# Highway (libhwy-dev) for the per-pixel kernels of simd_rows.cpp: one copy
+# per SIMD target (SSE4/AVX2/AVX-512 on x86, NEON/SVE on Arm, and a scalar
+# fallback) chosen at run time for the CPU.
+find_package(hwy REQUIRED)
+
+add_library(tgboa_vision STATIC otsu.cpp components.cpp region_grid.cpp correlator.cpp simd_rows.cpp)
+target_link_libraries(tgboa_vision PUBLIC tgboa_core PRIVATE hwy::hwy)
+# foreach_target.h re-includes simd_rows.cpp by name (HWY_TARGET_INCLUDE).
+target_include_directories(tgboa_vision PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
 # The one OpenCV-aware piece of vision: tgboa/vision/gray_view_of.hpp, a
 # core::GrayView over a cv::Mat. Header only, so tgboa_vision stays OpenCV-free.

@@ -1,42 +1,10 @@
 #include "tgboa/vision/components.hpp"
 
 #include <algorithm>
-#include <cstring>
+
+#include "simd_rows.hpp"
 
 namespace tgboa::vision {
-
-namespace {
-
-// Appends the runs of non-zero bytes in one row. Eight bytes are examined at
-// a time so that long background and long object spans cost one load each.
-inline void extract_row_runs(const std::uint8_t* row, int width, std::int32_t y, Run* out, std::int32_t& count) noexcept {
-  int x = 0;
-  while (x < width) {
-    // Skip background.
-    while (x + 8 <= width) {
-      std::uint64_t w;
-      std::memcpy(&w, row + x, 8);
-      if (w != 0) break;
-      x += 8;
-    }
-    while (x < width && row[x] == 0) ++x;
-    if (x >= width) break;
-    const int begin = x;
-    // Walk the object span.
-    while (x + 8 <= width) {
-      std::uint64_t w;
-      std::memcpy(&w, row + x, 8);
-      // Any zero byte in w? (classic haszero bit trick on the complement test)
-      const std::uint64_t has_zero = (w - 0x0101010101010101ULL) & ~w & 0x8080808080808080ULL;
-      if (has_zero != 0) break;
-      x += 8;
-    }
-    while (x < width && row[x] != 0) ++x;
-    out[count++] = Run{y, begin, x, 0};
-  }
-}
-
-}  // namespace
 
 void ComponentLabeller::reserve(int max_width_px, int max_height_px, std::size_t run_capacity) {
   // Worst case: alternating pixels, ceil(W/2) runs per row, one object each.
@@ -80,28 +48,75 @@ void ComponentLabeller::unite(std::int32_t a, std::int32_t b) noexcept {
   }
 }
 
+void ComponentLabeller::begin_frame(int width_px, int height_px) noexcept {
+  width_px_ = width_px;
+  height_px_ = height_px;
+  if (row_offsets_.capacity() < static_cast<std::size_t>(height_px) + 1) ++growths_;
+  row_offsets_.resize(static_cast<std::size_t>(height_px) + 1);
+  runs_count_ = 0;
+}
+
+void ComponentLabeller::collect_runs(const core::GrayView& image, std::uint8_t t, bool dark) noexcept {
+  const auto row_max = static_cast<std::size_t>((image.width_px + 1) / 2);
+  detail::RunSink sink{runs_.data(), runs_.size(), 0, row_offsets_.data()};
+  int y = 0;
+  // The kernel stops before a row that might not fit; grow (rarely: noise)
+  // and resume there.
+  while ((y = detail::extract_runs(image, t, dark, y, sink)) < image.height_px) {
+    ++growths_;
+    grow_runs(std::max(2 * runs_.size(), static_cast<std::size_t>(sink.count) + row_max));
+    sink.runs = runs_.data();
+    sink.capacity = runs_.size();
+  }
+  runs_count_ = sink.count;
+}
+
 ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
-  width_px_ = mask.width_px;
-  height_px_ = mask.height_px;
-  const auto row_max = static_cast<std::size_t>((mask.width_px + 1) / 2);
-  if (row_offsets_.capacity() < static_cast<std::size_t>(mask.height_px) + 1) ++growths_;
-  row_offsets_.resize(static_cast<std::size_t>(mask.height_px) + 1);
-  std::int32_t run_count = 0;
-  std::int32_t prev_begin = 0;
-  std::int32_t prev_end = 0;
-  for (int y = 0; y < mask.height_px; ++y) {
-    const std::int32_t row_begin = run_count;
-    row_offsets_[static_cast<std::size_t>(y)] = row_begin;
-    // A row adds at most ceil(W/2) runs; grow (rarely: noise) before writing.
-    if (static_cast<std::size_t>(run_count) + row_max > runs_.size()) {
-      ++growths_;
-      grow_runs(std::max(2 * runs_.size(), static_cast<std::size_t>(run_count) + row_max));
+  begin_frame(mask.width_px, mask.height_px);
+  collect_runs(mask, 0, false);  // non-zero is p > 0
+  return finish();
+}
+
+ComponentSet ComponentLabeller::process(const core::GrayView& gray, const BinarizeDecision& decision,
+                                        Polarity polarity) noexcept {
+  begin_frame(gray.width_px, gray.height_px);
+  switch (decision.fill) {
+    case BinarizeDecision::Fill::kThreshold:
+      collect_runs(gray, static_cast<std::uint8_t>(std::clamp(decision.threshold, 0, 255)),
+                   polarity == Polarity::kDark);
+      break;
+    case BinarizeDecision::Fill::kEmpty:
+      std::fill(row_offsets_.begin(), row_offsets_.end(), 0);
+      break;
+    case BinarizeDecision::Fill::kFull: {
+      const bool any = gray.width_px > 0;
+      const auto rows = static_cast<std::size_t>(std::max(gray.height_px, 0));
+      if (any && runs_.size() < rows) {
+        ++growths_;
+        grow_runs(rows);
+      }
+      for (int y = 0; y < gray.height_px; ++y) {
+        row_offsets_[static_cast<std::size_t>(y)] = any ? y : 0;
+        if (any) runs_[static_cast<std::size_t>(y)] = Run{y, 0, gray.width_px, 0};
+      }
+      runs_count_ = any ? gray.height_px : 0;
+      break;
     }
-    extract_row_runs(mask.row(y), mask.width_px, y, runs_.data(), run_count);
+  }
+  return finish();
+}
+
+ComponentSet ComponentLabeller::finish() noexcept {
+  const std::int32_t run_count = runs_count_;
+  row_offsets_[static_cast<std::size_t>(height_px_)] = run_count;
+  for (std::int32_t c = 0; c < run_count; ++c) parent_[static_cast<std::size_t>(c)] = c;
+  for (int y = 1; y < height_px_; ++y) {
+    const std::int32_t prev_begin = row_offsets_[static_cast<std::size_t>(y) - 1];
+    const std::int32_t prev_end = row_offsets_[static_cast<std::size_t>(y)];
+    const std::int32_t row_end = row_offsets_[static_cast<std::size_t>(y) + 1];
     // Merge with the previous row's runs: two monotone cursors.
     std::int32_t p = prev_begin;
-    for (std::int32_t c = row_begin; c < run_count; ++c) {
-      parent_[static_cast<std::size_t>(c)] = c;
+    for (std::int32_t c = prev_end; c < row_end; ++c) {
       const Run& cur = runs_[static_cast<std::size_t>(c)];
       // Skip previous runs that end left of cur's diagonal reach.
       while (p < prev_end && runs_[static_cast<std::size_t>(p)].x_end < cur.x_begin) ++p;
@@ -113,10 +128,7 @@ ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
       // The last touched previous run may also touch the next current run.
       if (q > p) p = q - 1;
     }
-    prev_begin = row_begin;
-    prev_end = run_count;
   }
-  row_offsets_[static_cast<std::size_t>(mask.height_px)] = run_count;
 
   // Final numbering and statistics: one pass over runs.
   objects_.clear();
@@ -156,7 +168,6 @@ ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
     o.centroid_u_px = static_cast<double>(a.sum_x) / static_cast<double>(a.area);
     o.centroid_v_px = static_cast<double>(a.sum_y) / static_cast<double>(a.area);
   }
-  runs_count_ = run_count;
   return result();
 }
 

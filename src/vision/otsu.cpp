@@ -4,37 +4,11 @@
 #include <cfloat>
 #include <cstring>
 
+#include "simd_rows.hpp"
+
 namespace tgboa::vision {
 
-void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept {
-  // Eight interleaved sub-histograms fed from 64-bit loads: a flat, noisy
-  // background hits few bins, and with one table the increments of equal
-  // pixels serialise on store-to-load forwarding. Eight tables (8 KiB, in
-  // L1) keep consecutive pixels independent.
-  std::array<std::array<std::uint32_t, 256>, 8> sub{};
-  for (int y = 0; y < gray.height_px; ++y) {
-    const std::uint8_t* p = gray.row(y);
-    int x = 0;
-    for (; x + 8 <= gray.width_px; x += 8) {
-      std::uint64_t w;
-      std::memcpy(&w, p + x, 8);
-      ++sub[0][w & 0xFF];
-      ++sub[1][(w >> 8) & 0xFF];
-      ++sub[2][(w >> 16) & 0xFF];
-      ++sub[3][(w >> 24) & 0xFF];
-      ++sub[4][(w >> 32) & 0xFF];
-      ++sub[5][(w >> 40) & 0xFF];
-      ++sub[6][(w >> 48) & 0xFF];
-      ++sub[7][w >> 56];
-    }
-    for (; x < gray.width_px; ++x) ++sub[0][p[x]];
-  }
-  for (std::size_t k = 0; k < 256; ++k) {
-    std::uint32_t sum = 0;
-    for (const auto& h : sub) sum += h[k];
-    out[k] = sum;
-  }
-}
+void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept { detail::histogram(gray, out); }
 
 int otsu_threshold(const Histogram& histogram) noexcept {
   // The arithmetic below follows OpenCV's getThreshVal_Otsu_8u operation for
@@ -93,18 +67,9 @@ int otsu_threshold(const core::GrayView& gray) noexcept {
   return otsu_threshold(h);
 }
 
-namespace {
-// GCC honours restrict on parameters only, hence a function per row.
-void threshold_row(const std::uint8_t* __restrict src, std::uint8_t* __restrict dst, std::size_t width,
-                   std::uint8_t t, std::uint8_t flip) noexcept {
-  for (std::size_t x = 0; x < width; ++x) dst[x] = static_cast<std::uint8_t>((src[x] > t ? 0xFF : 0x00) ^ flip);
-}
-}  // namespace
-
-int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept {
+BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept {
   compute_histogram(gray, histogram_);
   const int threshold = otsu_threshold(histogram_);
-  mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
   low_contrast_ = false;
   if (min_contrast_levels_ > 0) {
     const ClassMeans m = class_means(histogram_, threshold);
@@ -120,19 +85,22 @@ int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noex
       const bool filled = uniform_object_level_ <= 255 &&
                           (polarity_ == Polarity::kBright ? mean >= uniform_object_level_
                                                           : mean <= 255.0 - uniform_object_level_);
-      std::memset(mask.data(), filled ? 0xFF : 0x00,
-                  static_cast<std::size_t>(gray.width_px) * static_cast<std::size_t>(gray.height_px));
-      return threshold;
+      return BinarizeDecision{threshold, filled ? BinarizeDecision::Fill::kFull : BinarizeDecision::Fill::kEmpty};
     }
   }
-  const auto t = static_cast<std::uint8_t>(threshold);
-  // 0xFF where src > t, xor-flipped for dark objects. Written so that GCC's
-  // -O2 ("very cheap" cost model) vectorises it: restrict pointers (no
-  // run-time alias check) and no select between two variables.
-  const std::uint8_t flip = polarity_ == Polarity::kBright ? 0x00 : 0xFF;
-  const auto w = static_cast<std::size_t>(gray.width_px);
-  for (int y = 0; y < gray.height_px; ++y) threshold_row(gray.row(y), mask.row(y), w, t, flip);
-  return threshold;
+  return BinarizeDecision{threshold, BinarizeDecision::Fill::kThreshold};
+}
+
+int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept {
+  const BinarizeDecision d = decide(gray);
+  mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
+  if (d.fill != BinarizeDecision::Fill::kThreshold) {
+    std::memset(mask.data(), d.fill == BinarizeDecision::Fill::kFull ? 0xFF : 0x00, gray.pixel_count());
+  } else {
+    detail::threshold_rows(gray, static_cast<std::uint8_t>(d.threshold), polarity_ == Polarity::kDark, mask.data(),
+                           static_cast<std::size_t>(gray.width_px));
+  }
+  return d.threshold;
 }
 
 }  // namespace tgboa::vision

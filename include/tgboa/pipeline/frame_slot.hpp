@@ -10,6 +10,7 @@
 #include "tgboa/core/image_buffer.hpp"
 #include "tgboa/vision/components.hpp"
 #include "tgboa/vision/correlator.hpp"
+#include "tgboa/vision/otsu.hpp"
 
 namespace tgboa::pipeline {
 
@@ -33,7 +34,7 @@ struct FrameSlot {
   std::int64_t capture_unix_ns = 0;  // sender's capture time (RFC 6051), Unix epoch
   FrameTimes t;
   core::ImageBuffer gray;
-  core::ImageBuffer mask;
+  vision::BinarizeDecision decision;  // the binarize stage's; the label stage thresholds gray with it
   int threshold = 0;
   vision::ComponentLabeller labeller;  // its buffers hold this frame's runs and objects
   vision::ComponentSet components;
@@ -41,7 +42,6 @@ struct FrameSlot {
 
   void reserve(int max_width_px, int max_height_px) {
     gray.reserve(max_width_px, max_height_px);
-    mask.reserve(max_width_px, max_height_px);
     // Typical frames have a few thousand runs; reserving the W*H/2 worst case
     // for every slot would cost hundreds of MB. A noisier frame grows its
     // slot once (counted) and the slot keeps the capacity.

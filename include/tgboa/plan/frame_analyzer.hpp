@@ -51,7 +51,6 @@ class FrameAnalyzer {
   [[nodiscard]] const vision::RegionGrid& grid() const noexcept { return *grid_; }
   [[nodiscard]] const TrajectoryPlanner& planner() const noexcept { return *planner_; }
   [[nodiscard]] const vision::RegionCorrelator& correlator() const noexcept { return correlator_; }
-  [[nodiscard]] const core::ImageBuffer& mask() const noexcept { return mask_; }
 
  private:
   vision::VisionParams vision_params_;
@@ -62,7 +61,6 @@ class FrameAnalyzer {
   vision::RegionCorrelator correlator_;
   std::unique_ptr<vision::RegionGrid> grid_;
   std::unique_ptr<TrajectoryPlanner> planner_;
-  core::ImageBuffer mask_;
   FrameAnalysis result_;
 };
 

@@ -12,12 +12,23 @@
 // Components are numbered 1..N in raster order of their first pixel. The
 // statistics equal connectedComponentsWithStats' (CC_STAT_* and centroids)
 // up to that numbering.
+//
+// Runs are found with SIMD (Highway, the best target the CPU supports, picked
+// at run time): a vector of pixels is compared at once, the comparison
+// becomes one bit per pixel, and run boundaries are the bits that change,
+// found with bit scans, so 64 background or 64 object pixels in a row cost
+// one test. The same code labels a mask (non-zero = object) or the gray frame
+// itself against a Binarizer's decision (process(gray, decision, polarity)),
+// which skips writing and re-reading the mask; both give the same runs,
+// labels and statistics as labelling Binarizer::process()'s mask.
 
 #include <cstdint>
 #include <span>
 #include <vector>
 
 #include "tgboa/core/gray_view.hpp"
+#include "tgboa/vision/otsu.hpp"
+#include "tgboa/vision/vision_params.hpp"
 
 namespace tgboa::vision {
 
@@ -47,7 +58,9 @@ struct ComponentSet {
   int height_px = 0;
 };
 
-// Not thread-safe: one instance per stage thread.
+// Not thread-safe: one instance per stage thread (the pipeline keeps one per
+// frame slot, used by the label stage's thread only). Any thread may
+// construct one; only the thread that calls process() may read its result.
 class ComponentLabeller {
  public:
   // Buffers are sized for up to this many runs per frame unless reserve()
@@ -68,6 +81,12 @@ class ComponentLabeller {
   // (counted in growths()) and they stay grown.
   ComponentSet process(const core::GrayView& mask) noexcept;
 
+  // Labels the gray frame as thresholded by decision (Binarizer::decide() on
+  // the same frame), without a mask: the result equals process() of the mask
+  // Binarizer::process() would write with this polarity. kEmpty gives no
+  // runs, kFull one run per row. Allocates as process(mask) does.
+  ComponentSet process(const core::GrayView& gray, const BinarizeDecision& decision, Polarity polarity) noexcept;
+
   // How often process() had to grow its buffers.
   [[nodiscard]] std::uint64_t growths() const noexcept { return growths_; }
 
@@ -75,6 +94,11 @@ class ComponentLabeller {
   [[nodiscard]] ComponentSet result() const noexcept;
 
  private:
+  void begin_frame(int width_px, int height_px) noexcept;
+  // Runs of image where p > t (dark: p <= t), grown as needed.
+  void collect_runs(const core::GrayView& image, std::uint8_t t, bool dark) noexcept;
+  // Merges the collected runs and computes their statistics.
+  ComponentSet finish() noexcept;
   std::int32_t find_root(std::int32_t i) noexcept;
   void unite(std::int32_t a, std::int32_t b) noexcept;
 

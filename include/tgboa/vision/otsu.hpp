@@ -17,7 +17,7 @@ namespace tgboa::vision {
 
 using Histogram = std::array<std::uint32_t, 256>;
 
-// 256-bin histogram of an 8-bit image (any stride). Pure function.
+// 256-bin histogram of an 8-bit image (any stride). Pure function, any thread.
 void compute_histogram(const core::GrayView& gray, Histogram& out) noexcept;
 
 // Otsu's threshold from a histogram of pixel_count pixels; 0 for an empty image.
@@ -32,7 +32,19 @@ struct ClassMeans {
 [[nodiscard]] ClassMeans class_means(const Histogram& histogram, int threshold) noexcept;
 [[nodiscard]] int otsu_threshold(const core::GrayView& gray) noexcept;
 
-// The binarize stage's algorithm. Not thread-safe; one instance per thread.
+// What the binarize stage decided for a frame, without the mask: threshold
+// it at `threshold` (bright objects p > T, dark p <= T), or, below the
+// contrast floor, no objects (kEmpty) or one filling the view (kFull).
+// `threshold` is Otsu's in every case, as process() returns it.
+struct BinarizeDecision {
+  enum class Fill { kThreshold, kEmpty, kFull };
+  int threshold = 0;
+  Fill fill = Fill::kThreshold;
+};
+
+// The binarize stage's algorithm. Not thread-safe: one instance per stage
+// thread (the binarize stage's); decide(), process(), last_low_contrast()
+// and histogram() from that thread only.
 class Binarizer {
  public:
   explicit Binarizer(Polarity polarity = Polarity::kBright, int min_contrast_levels = 0,
@@ -49,7 +61,16 @@ class Binarizer {
   // mask (no objects) and the threshold is still returned -- unless its mean
   // is on the object side of uniform_object_level (bright: >= it, dark:
   // <= 255 - it): then one obstacle fills the view and the mask is full.
+  // process() is decide() followed by writing the decision's mask (SIMD).
   int process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept;
+
+  // The histogram, Otsu and the contrast rule of process(), without the mask:
+  // for ComponentLabeller::process(gray, decision, polarity()), which labels
+  // the frame directly. Updates last_low_contrast() and histogram(). Does
+  // not allocate.
+  [[nodiscard]] BinarizeDecision decide(const core::GrayView& gray) noexcept;
+
+  [[nodiscard]] Polarity polarity() const noexcept { return polarity_; }
 
   // Whether the last frame fell below the contrast floor.
   [[nodiscard]] bool last_low_contrast() const noexcept { return low_contrast_; }

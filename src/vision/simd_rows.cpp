@@ -1,0 +1,208 @@
+// Highway kernels of simd_rows.hpp. This file is compiled once per target:
+// foreach_target.h re-includes it (HWY_TARGET_INCLUDE, found through
+// tgboa_vision's private include path) with HWY_NAMESPACE set to each target's
+// namespace, and HWY_EXPORT/HWY_DYNAMIC_DISPATCH pick the best one the CPU
+// supports. Everything outside HWY_NAMESPACE is compiled once (HWY_ONCE).
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstring>
+
+#undef HWY_TARGET_INCLUDE
+#define HWY_TARGET_INCLUDE "simd_rows.cpp"
+#include <hwy/foreach_target.h>  // must come before highway.h
+#include <hwy/highway.h>
+
+#include "simd_rows.hpp"
+#include "tgboa/vision/simd_targets.hpp"
+
+HWY_BEFORE_NAMESPACE();
+namespace tgboa::vision::detail::HWY_NAMESPACE {
+namespace hn = hwy::HWY_NAMESPACE;
+
+// Pixels per block of row_bits(): its bit buffer lives on the stack, and a
+// multiple of every vector length (up to SVE's 2048 bits) so that only the
+// row's last block has a scalar tail.
+constexpr std::size_t kBlockPx = 1024;
+constexpr std::size_t kBlockWords = kBlockPx / 64;
+// StoreMaskBits may write up to 8 bytes whatever the lane count.
+constexpr std::size_t kBitsSlackBytes = 8;
+
+// Bit i of bits = src[i] > t, for i < n (n <= kBlockPx); the bits above n up
+// to the next multiple of 64 are zero.
+HWY_INLINE void row_bits(const std::uint8_t* HWY_RESTRICT src, std::size_t n, std::uint8_t t,
+                         std::uint8_t* HWY_RESTRICT bits) noexcept {
+  const hn::ScalableTag<std::uint8_t> d;
+  const std::size_t lanes = hn::Lanes(d);
+  std::size_t x = 0;
+  // Bytes of bits are only whole when a vector has a multiple of 8 lanes
+  // (all SIMD targets; HWY_SCALAR has one lane and takes the scalar loop).
+  if (lanes % 8 == 0) {
+    const auto vt = hn::Set(d, t);
+    for (; x + lanes <= n; x += lanes) hn::StoreMaskBits(d, hn::Gt(hn::LoadU(d, src + x), vt), bits + x / 8);
+  }
+  const std::size_t words = (n + 63) / 64;
+  std::memset(bits + x / 8, 0, words * 8 - x / 8);
+  for (; x < n; ++x) bits[x / 8] = static_cast<std::uint8_t>(bits[x / 8] | ((src[x] > t ? 1u : 0u) << (x % 8)));
+}
+
+// Runs of one row: object bits become run boundaries where they change
+// (t = w ^ (w << 1 | carry)), walked with countr_zero, so a word of 64
+// background or 64 object pixels costs one test.
+HWY_INLINE std::int32_t row_runs(const std::uint8_t* HWY_RESTRICT row, std::size_t width, std::uint8_t t,
+                                 std::uint64_t flip, std::int32_t y, Run* HWY_RESTRICT out,
+                                 std::int32_t count) noexcept {
+  alignas(64) std::array<std::uint8_t, kBlockWords * 8 + kBitsSlackBytes> bytes;
+  std::uint64_t carry = 0;  // the previous pixel's object bit
+  std::int32_t begin = 0;
+  for (std::size_t base = 0; base < width; base += kBlockPx) {
+    const std::size_t n = std::min(kBlockPx, width - base);
+    row_bits(row + base, n, t, bytes.data());
+    const std::size_t words = (n + 63) / 64;
+    for (std::size_t i = 0; i < words; ++i) {
+      std::uint64_t w;
+      std::memcpy(&w, bytes.data() + 8 * i, 8);
+      w ^= flip;
+      const std::size_t left = n - 64 * i;
+      if (left < 64) w &= (std::uint64_t{1} << left) - 1;  // padding is never object
+      std::uint64_t edges = w ^ ((w << 1) | carry);
+      carry = w >> 63;
+      const auto x0 = static_cast<std::int32_t>(base + 64 * i);
+      while (edges != 0) {
+        const std::int32_t x = x0 + std::countr_zero(edges);
+        edges &= edges - 1;
+        // An edge onto an object pixel starts a run, onto background ends it.
+        if (((w >> (x - x0)) & 1) != 0) {
+          begin = x;
+        } else {
+          out[count++] = Run{y, begin, x, 0};
+        }
+      }
+    }
+  }
+  if (carry != 0) out[count++] = Run{y, begin, static_cast<std::int32_t>(width), 0};
+  return count;
+}
+
+int ExtractRuns(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin, RunSink& sink) {
+  const auto width = static_cast<std::size_t>(image.width_px);
+  const std::size_t row_max = (width + 1) / 2;
+  const std::uint64_t flip = dark ? ~std::uint64_t{0} : 0;
+  int y = y_begin;
+  for (; y < image.height_px; ++y) {
+    if (static_cast<std::size_t>(sink.count) + row_max > sink.capacity) break;
+    sink.row_offsets[y] = sink.count;
+    sink.count = row_runs(image.row(y), width, t, flip, y, sink.runs, sink.count);
+  }
+  return y;
+}
+
+void ThresholdRows(const core::GrayView& gray, std::uint8_t t, bool dark, std::uint8_t* dst,
+                   std::size_t dst_stride) {
+  const hn::ScalableTag<std::uint8_t> d;
+  const std::size_t lanes = hn::Lanes(d);
+  const auto vt = hn::Set(d, t);
+  const std::uint8_t flip = dark ? 0xFF : 0x00;
+  const auto vflip = hn::Set(d, flip);
+  const auto width = static_cast<std::size_t>(gray.width_px);
+  for (int y = 0; y < gray.height_px; ++y) {
+    const std::uint8_t* HWY_RESTRICT src = gray.row(y);
+    std::uint8_t* HWY_RESTRICT out = dst + static_cast<std::size_t>(y) * dst_stride;
+    std::size_t x = 0;
+    for (; x + lanes <= width; x += lanes) {
+      hn::StoreU(hn::Xor(hn::VecFromMask(d, hn::Gt(hn::LoadU(d, src + x), vt)), vflip), d, out + x);
+    }
+    for (; x < width; ++x) out[x] = static_cast<std::uint8_t>((src[x] > t ? 0xFF : 0x00) ^ flip);
+  }
+}
+
+void HistogramImpl(const core::GrayView& gray, Histogram& out) {
+  // Eight interleaved sub-histograms fed from 64-bit loads: a flat, noisy
+  // background hits few bins, and with one table the increments of equal
+  // pixels serialise on store-to-load forwarding. Eight tables (8 KiB, in
+  // L1) keep consecutive pixels independent.
+  alignas(64) std::array<std::array<std::uint32_t, 256>, 8> sub{};
+  for (int y = 0; y < gray.height_px; ++y) {
+    const std::uint8_t* p = gray.row(y);
+    int x = 0;
+    for (; x + 8 <= gray.width_px; x += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, p + x, 8);
+      ++sub[0][w & 0xFF];
+      ++sub[1][(w >> 8) & 0xFF];
+      ++sub[2][(w >> 16) & 0xFF];
+      ++sub[3][(w >> 24) & 0xFF];
+      ++sub[4][(w >> 32) & 0xFF];
+      ++sub[5][(w >> 40) & 0xFF];
+      ++sub[6][(w >> 48) & 0xFF];
+      ++sub[7][w >> 56];
+    }
+    for (; x < gray.width_px; ++x) ++sub[0][p[x]];
+  }
+  const hn::ScalableTag<std::uint32_t> d32;
+  const std::size_t lanes = hn::Lanes(d32);
+  for (std::size_t k = 0; k < 256; k += lanes) {
+    auto sum = hn::LoadU(d32, sub[0].data() + k);
+    for (std::size_t s = 1; s < sub.size(); ++s) sum = hn::Add(sum, hn::LoadU(d32, sub[s].data() + k));
+    hn::StoreU(sum, d32, out.data() + k);
+  }
+}
+
+// The exported functions are not noexcept only because Highway 1.0.3's
+// dispatch tables do not take noexcept function types; none of them throws.
+
+// Which copy of this file runs: what active_simd_target() reports.
+std::int64_t CompiledTarget() { return HWY_TARGET; }
+
+}  // namespace tgboa::vision::detail::HWY_NAMESPACE
+HWY_AFTER_NAMESPACE();
+
+#if HWY_ONCE
+namespace tgboa::vision::detail {
+
+HWY_EXPORT(ExtractRuns);
+HWY_EXPORT(ThresholdRows);
+HWY_EXPORT(HistogramImpl);
+HWY_EXPORT(CompiledTarget);
+
+int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin, RunSink& sink) noexcept {
+  return HWY_DYNAMIC_DISPATCH(ExtractRuns)(image, t, dark, y_begin, sink);
+}
+
+void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::uint8_t* dst,
+                    std::size_t dst_stride) noexcept {
+  HWY_DYNAMIC_DISPATCH(ThresholdRows)(gray, t, dark, dst, dst_stride);
+}
+
+void histogram(const core::GrayView& gray, Histogram& out) noexcept {
+  HWY_DYNAMIC_DISPATCH(HistogramImpl)(gray, out);
+}
+
+std::int64_t compiled_target() noexcept { return HWY_DYNAMIC_DISPATCH(CompiledTarget)(); }
+
+}  // namespace tgboa::vision::detail
+
+namespace tgboa::vision {
+
+std::vector<SimdTarget> supported_simd_targets() {
+  std::vector<SimdTarget> out;
+  for (std::int64_t targets = hwy::SupportedTargets() & HWY_TARGETS; targets != 0; targets &= targets - 1) {
+    const std::int64_t bit = targets & -targets;
+    out.push_back(SimdTarget{bit, hwy::TargetName(bit)});
+  }
+  return out;
+}
+
+SimdTarget active_simd_target() noexcept {
+  const std::int64_t bit = detail::compiled_target();
+  return SimdTarget{bit, hwy::TargetName(bit)};
+}
+
+void pin_simd_target(std::int64_t target) noexcept {
+  // Also resets the dispatch tables' choice, so the next call re-chooses.
+  hwy::SetSupportedTargetsForTest(target);
+}
+
+}  // namespace tgboa::vision
+#endif  // HWY_ONCE

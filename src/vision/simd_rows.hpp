@@ -1,0 +1,41 @@
+#pragma once
+// The per-pixel kernels of tgboa_vision, compiled once per Highway target
+// (simd_rows.cpp, foreach_target.h) and chosen at run time for the CPU
+// (HWY_DYNAMIC_DISPATCH). Private to src/vision: the public entry points are
+// Binarizer and ComponentLabeller. Every target gives bit-identical results;
+// tests/vision/fused_label_test.cpp runs each one compiled in on the machine.
+//
+// Thread safety: pure functions over the caller's buffers; any thread.
+
+#include <cstddef>
+#include <cstdint>
+
+#include "tgboa/core/gray_view.hpp"
+#include "tgboa/vision/components.hpp"
+#include "tgboa/vision/otsu.hpp"
+
+namespace tgboa::vision::detail {
+
+// Where extract_runs() appends: runs[count..capacity), and the first run of
+// each row into row_offsets[y].
+struct RunSink {
+  Run* runs = nullptr;
+  std::size_t capacity = 0;
+  std::int32_t count = 0;
+  std::int32_t* row_offsets = nullptr;
+};
+
+// Appends the runs of object pixels of rows y_begin.. of image, object being
+// p > t (dark: p <= t), in raster order, and returns the row it stopped at:
+// image.height_px, or earlier when fewer than ceil(W / 2) slots (one row's
+// worst case) are left, so that the caller grows the buffer and resumes.
+[[nodiscard]] int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin,
+                               RunSink& sink) noexcept;
+
+// dst row y = 0xFF where gray > t (dark: <= t), else 0.
+void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::uint8_t* dst,
+                    std::size_t dst_stride) noexcept;
+
+void histogram(const core::GrayView& gray, Histogram& out) noexcept;
+
+}  // namespace tgboa::vision::detail
