@@ -10,14 +10,26 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 # ours does not); the CMake presets, and so tools/test and CI, turn it on.
 option(TGBOA_WERROR "Treat compiler warnings as errors (the presets and CI set it)" OFF)
 option(TGBOA_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(TGBOA_BUILD_BENCH "Build the Google Benchmark binaries" ON)
+# The libraries without I/O (core, vision, plan, dynamics, control, flight,
+# the MAVLink codec) and their unit tests only: no GStreamer, libav, CLI11 or
+# OpenCV beyond core and imgproc, so the preset aarch64 cross-builds it from a
+# few arm64 -dev packages and runs its tests under qemu (docs/raspberry-pi.md).
+option(TGBOA_PURE_ONLY "Build only the pure libraries and their unit tests" OFF)
+include(CMakeDependentOption)
+cmake_dependent_option(TGBOA_BUILD_BENCH "Build the Google Benchmark binaries" ON "NOT TGBOA_PURE_ONLY" OFF)
 set(TGBOA_SANITIZE "" CACHE STRING "Sanitizers: empty, 'address;undefined' or 'thread'")
 
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+if(TGBOA_PURE_ONLY)
+  # OpenCV core and imgproc, and yaml-cpp, found without the CMake configs
+  # that Debian's arm64 packages lack (the file says why); no CLI11.
+  include(${PROJECT_SOURCE_DIR}/cmake/TgboaPureDeps.cmake)
+else()
+  find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+  find_package(yaml-cpp REQUIRED)
+  find_package(CLI11 REQUIRED)
+endif()
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
-find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
 

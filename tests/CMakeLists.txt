@@ -5,8 +5,11 @@ function(tgboa_add_test name)
   # tsan_options.cpp: suppressions and GLib set-up under TSan, empty otherwise.
   add_executable(${name} ${T_SOURCES} ${PROJECT_SOURCE_DIR}/tests/support/tsan_options.cpp)
   target_link_libraries(${name} PRIVATE ${T_LIBS} tgboa_test_support GTest::gtest GTest::gtest_main)
-  target_compile_definitions(${name} PRIVATE TGBOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                                             TGBOA_CLI_PATH="$<TARGET_FILE:tgboa>")
+  target_compile_definitions(${name} PRIVATE TGBOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The pure-only build (TGBOA_PURE_ONLY) has no CLI, and none of its tests starts one.
+  if(TARGET tgboa)
+    target_compile_definitions(${name} PRIVATE TGBOA_CLI_PATH="$<TARGET_FILE:tgboa>")
+  endif()
   # Tests that stream at 90 fps in real time run alone: a parallel test
   # starving the receiver for 20 ms would drop frames and fail them.
   set(serial FALSE)
@@ -22,8 +25,11 @@ function(tgboa_add_test name)
   endif()
 endfunction()
 
-add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp
-            support/udp_fault_relay.cpp support/rtp_garbage.cpp)
+add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_process.cpp)
+# The loopback helpers, for the live tests only (not in the pure-only build).
+if(NOT TGBOA_PURE_ONLY)
+  target_sources(tgboa_test_support PRIVATE support/udp_fault_relay.cpp support/rtp_garbage.cpp)
+endif()
 target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_vision_cv tgboa_options ${OpenCV_LIBS})
 target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})
 
@@ -37,6 +43,9 @@ tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.c
                LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS} tgboa_bench tgboa_alloc_counter LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
                LIBS tgboa_plan LABELS unit)
+# The pure-only build (TGBOA_PURE_ONLY) has the unit tests of the pure libraries alone: the
+# blocks between if(NOT TGBOA_PURE_ONLY) and endif() are left out of it.
+if(NOT TGBOA_PURE_ONLY)
 # The report module (src/report): analyze's text, JSON and overlay, image loading, the plan-file reader.
 tgboa_add_test(report_test SOURCES report/analysis_report_test.cpp report/plan_file_test.cpp report/overlay_test.cpp
                LIBS tgboa_report LABELS unit)
@@ -45,6 +54,7 @@ add_dependencies(app_test tgboa)
 
 add_executable(tgboa_make_samples support/make_samples.cpp)
 target_link_libraries(tgboa_make_samples PRIVATE tgboa_test_support)
+endif()  # NOT TGBOA_PURE_ONLY
 tgboa_add_test(dynamics_test SOURCES dynamics/quadrotor_model_test.cpp LIBS tgboa_dynamics LABELS unit)
 tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metrics_test.cpp control/closed_loop_test.cpp
                LIBS tgboa_control tgboa_plan tgboa_flight tgboa_alloc_counter LABELS unit)
@@ -52,6 +62,7 @@ tgboa_add_test(control_test SOURCES control/gains_test.cpp control/tracking_metr
 tgboa_add_test(flight_test SOURCES flight/fly_test.cpp flight/simulation_test.cpp flight/control_csv_test.cpp
                LIBS tgboa_flight LABELS unit)
 tgboa_add_test(reference_test SOURCES plan/reference_test.cpp LIBS tgboa_plan tgboa_alloc_counter LABELS unit)
+if(NOT TGBOA_PURE_ONLY)
 tgboa_add_test(pipeline_test SOURCES pipeline/replan_policy_test.cpp pipeline/control_loop_test.cpp
                pipeline/pipeline_test.cpp LIBS tgboa_pipeline LABELS pipeline)
 tgboa_add_test(stream_loss_test SOURCES pipeline/stream_loss_test.cpp LIBS tgboa_pipeline nlohmann_json::nlohmann_json
@@ -104,11 +115,13 @@ tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp demo/world_stats_tes
 tgboa_add_test(demo_flight_test SOURCES demo/closed_loop_flight_test.cpp
                LIBS tgboa_app_lib nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(demo_flight_test tgboa)
+endif()  # NOT TGBOA_PURE_ONLY
 # The MAVLink 2 codec (src/mavlink): CRC, messages (CRC_EXTRA from the XML rule), framing, the stream parser,
 # signing. OpenSSL's libcrypto is the independent SHA-256 the signatures are checked against (tests only).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 tgboa_add_test(mavlink_codec_test SOURCES mavlink/codec_test.cpp mavlink/messages_test.cpp mavlink/signing_test.cpp
                LIBS tgboa_mavlink OpenSSL::Crypto LABELS unit)
+if(NOT TGBOA_PURE_ONLY)
 # The transports on loopback and a pseudo-terminal pair.
 tgboa_add_test(mavlink_link_test SOURCES mavlink/link_test.cpp LIBS tgboa_mavlink_link LABELS unit)
 # The codec against an independent MAVLink implementation: node-mavlink, pinned in tests/mavlink/peer
@@ -142,3 +155,4 @@ add_dependencies(view_test tgboa)
 # Every binary of the threaded tests and the CLI they start (tools/test's TSan pass builds this target).
 get_property(tgboa_threaded_tests GLOBAL PROPERTY TGBOA_THREADED_TESTS)
 add_custom_target(threaded_tests DEPENDS ${tgboa_threaded_tests} tgboa)
+endif()  # NOT TGBOA_PURE_ONLY

@@ -314,8 +314,12 @@ TEST(FusedLabel, EveryCompiledSimdTargetGivesTheSameResults) {
   for (const SimdTarget& t : targets) names += std::string(" ") + t.name;
   std::cout << "SIMD targets compiled in and supported here:" << names << "; active: " << active_simd_target().name
             << "\n";
-  // At least one SIMD target beside the fallback, wherever SIMD exists.
-  EXPECT_GE(targets.size(), 2u) << names;
+  // A vector target wherever the CPU has one (x86-64 always has SSE2, Arm64
+  // NEON). The scalar fallback is compiled in only where the baseline has no
+  // vectors: x86 builds it (SSSE3 is above x86-64's baseline), Arm64 does not.
+  bool vectors = false;
+  for (const SimdTarget& t : targets) vectors = vectors || (std::string(t.name) != "SCALAR" && std::string(t.name) != "EMU128");
+  EXPECT_TRUE(vectors) << names;
   EXPECT_EQ(active_simd_target().bit, targets.front().bit);
   const std::vector<cv::Mat> frames = target_check_frames();
   for (const Polarity pol : {Polarity::kBright, Polarity::kDark}) {

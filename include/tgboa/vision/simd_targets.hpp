@@ -1,7 +1,7 @@
 #pragma once
 // Which SIMD code the vision kernels run. tgboa_vision is compiled for every
 // Highway target of the architecture (x86: SSSE3, SSE4, AVX2, AVX-512 and a
-// scalar fallback; Arm: NEON, SVE) and picks the best one this CPU supports
+// scalar fallback; Arm: NEON, SVE, SVE2) and picks the best one this CPU supports
 // on first use. The functions here name them and, for tests and benchmarks,
 // pin one, so each target can be checked against the others.
 //
