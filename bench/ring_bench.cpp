@@ -6,7 +6,12 @@
 // consumers block on the ring's semaphore as the pipeline's stages do (no
 // spinning: the machines have 2 cores). The benchmark checks its own output:
 // every item must arrive, in order, on both sides; it also reports heap
-// allocations per iteration (the hot path must not allocate).
+// allocations per iteration (the hot path must not allocate) and what a hop
+// costs in CPU: `cpu_us_per_hop` is both threads' CPU time (their
+// CLOCK_THREAD_CPUTIME_ID) over the run divided by the hops, so it holds the
+// producer's push and wake-up call and the consumer's futex sleep and
+// return: the cycles a stage boundary takes from other work (the decoder)
+// per frame, beside the latency it adds (`one_way_us`).
 
 #include <benchmark/benchmark.h>
 
@@ -14,6 +19,8 @@
 #include <chrono>
 #include <cstdint>
 #include <thread>
+
+#include <time.h>
 
 #include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/core/spsc_ring.hpp"
@@ -26,6 +33,12 @@ using Ring = tgboa::core::SpscRing<std::uint32_t>;
 constexpr std::uint32_t kStop = 0xFFFFFFFFu;
 constexpr auto kPopTimeout = std::chrono::milliseconds(50);
 
+double thread_cpu_s() noexcept {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
 void BM_RingHopPingPong(benchmark::State& state) {
   const auto capacity = static_cast<std::size_t>(state.range(0));
   Ring ping(capacity, FullPolicy::kBlock);
@@ -34,12 +47,18 @@ void BM_RingHopPingPong(benchmark::State& state) {
   const auto forever = [] { return true; };
 
   // Echo thread: the consumer of ping, the producer of pong.
+  std::atomic<double> echo_cpu_s{0.0};  // the echo thread's CPU while it echoed
   std::thread echo([&] {
     std::uint32_t expected = 0;
+    double cpu0 = -1.0;
     for (;;) {
       std::uint32_t v = 0;
       if (!ping.pop(v, kPopTimeout)) continue;
-      if (v == kStop) return;
+      if (cpu0 < 0.0) cpu0 = thread_cpu_s();  // from the first item: not the thread's start-up
+      if (v == kStop) {
+        echo_cpu_s.store(thread_cpu_s() - cpu0);
+        return;
+      }
       if (v != expected) out_of_order.store(true, std::memory_order_relaxed);
       ++expected;
       pong.push(v, forever);
@@ -50,6 +69,7 @@ void BM_RingHopPingPong(benchmark::State& state) {
   bool lost = false;
   const tgboa::bench::AllocCounter allocs;
   const auto t0 = std::chrono::steady_clock::now();
+  const double main_cpu0 = thread_cpu_s();
   for (auto _ : state) {
     ping.push(i, forever);
     std::uint32_t back = 0;
@@ -63,6 +83,7 @@ void BM_RingHopPingPong(benchmark::State& state) {
     ++i;
   }
   const double elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double main_cpu_s = thread_cpu_s() - main_cpu0;
   const double allocs_per_iter = allocs.per_iteration(i);
   ping.push_wait(kStop, forever);
   echo.join();
@@ -80,12 +101,41 @@ void BM_RingHopPingPong(benchmark::State& state) {
     return;
   }
   state.counters["one_way_us"] = i > 0 ? elapsed_s * 1e6 / (2.0 * static_cast<double>(i)) : 0.0;
+  state.counters["cpu_us_per_hop"] =
+      i > 0 ? (main_cpu_s + echo_cpu_s.load()) * 1e6 / (2.0 * static_cast<double>(i)) : 0.0;
   state.counters["allocs_per_iter"] = allocs_per_iter;
   state.SetItemsProcessed(static_cast<std::int64_t>(i) * 2);  // two hops per iteration
   if (allocs_per_iter != 0.0) state.SkipWithError("a ring hop allocated");
 }
 // Capacity 9 is the pipeline's (pool of 8 slots + the end marker).
 BENCHMARK(BM_RingHopPingPong)->Arg(9)->Arg(1024)->UseRealTime()->Unit(benchmark::kMicrosecond)->MinTime(1.0);
+
+// A hop whose consumer finds the item already queued (a stage behind its
+// producer, as in fast replay): pop() takes it on the semaphore's fast path
+// without sleeping, and push() finds no sleeper to wake, so neither side
+// makes a system call. One thread does both sides, so the time per
+// iteration is the whole CPU cost of such a hop, beside BM_RingHopPingPong's
+// cpu_us_per_hop for one that sleeps and is woken.
+void BM_RingQueuedHop(benchmark::State& state) {
+  Ring ring(9, FullPolicy::kBlock);
+  const auto forever = [] { return true; };
+  std::uint32_t i = 0;
+  bool bad = false;
+  const tgboa::bench::AllocCounter allocs;
+  for (auto _ : state) {
+    ring.push(i, forever);
+    std::uint32_t v = 0;
+    if (!ring.pop(v, kPopTimeout) || v != i) bad = true;
+    ++i;
+  }
+  if (bad) {
+    state.SkipWithError("a queued item was not popped back");
+    return;
+  }
+  state.counters["allocs_per_iter"] = allocs.per_iteration(i);
+  state.SetItemsProcessed(static_cast<std::int64_t>(i));
+}
+BENCHMARK(BM_RingQueuedHop)->Unit(benchmark::kNanosecond);
 
 // Throughput of one direction: the producer pushes a run of items, the
 // consumer blocks when the ring is empty. Checks order and completeness.
