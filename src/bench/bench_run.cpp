@@ -17,6 +17,7 @@
 #include "tgboa/bench/control_step.hpp"
 #include "tgboa/bench/path_report.hpp"
 #include "tgboa/bench/udp_port.hpp"
+#include "tgboa/ingest/decode_only.hpp"
 
 namespace tgboa::bench {
 
@@ -44,6 +45,7 @@ struct Measured {
   double load0[3] = {0, 0, 0};  // load average at the start (-1: unknown)
   double encode_s = 0.0;
   PipelineRun fast, paced, live, mavlink;
+  ingest::DecodeOnlyResult decoder;  // the decoder alone on the same file, right after fast replay
   std::uint64_t mavlink_setpoints_received = 0;
   StockRun stock;
   json allocs;  // null: see alloc_note
@@ -57,11 +59,19 @@ struct Figures {
   FreeSetCheck check_fast, check_paced;
   double vision_ratio_pipeline = 0, vision_ratio_thread = 0, e2e_ratio = 0, fps_ratio = 0, cpu_ratio = 0;
   double live_p99_us = 0;
+  double decoder_share = 0;  // fast replay frames/s over the decoder alone's
   double setpoint_p50_us = 0, setpoint_p99_us = 0, setpoint_max_us = 0;  // arrival -> setpoint on the wire
   json ours_new;  // operator new per frame of ours, or null
 };
 
-void step(int i, const std::string& what) { std::fprintf(stderr, "tgboa bench: [%d/8] %s\n", i, what.c_str()); }
+std::string thread_type_name(ingest::DecoderThreadType type) {
+  for (const auto& c : ingest::kDecoderThreadTypeChoices) {
+    if (c.value == type) return std::string(c.name);
+  }
+  return "?";
+}
+
+void step(int i, const std::string& what) { std::fprintf(stderr, "tgboa bench: [%d/9] %s\n", i, what.c_str()); }
 
 // The live RTP loopback again, with the vehicle a real MAVLink link to a
 // stand-in autopilot on 127.0.0.1 (udpout -> udpin), engaged in OFFBOARD.
@@ -91,20 +101,22 @@ Measured measure(const BenchSettings& s, const std::filesystem::path& out) {
   step(2, "fast replay (lock-step, as fast as possible)");
   m.fast =
       run_replay("fast_replay", video, false, s.runs, (out / "frames_fast_replay.jsonl").string(), spec.frames);
-  step(3, fmt::format("paced replay at {} fps (live pipeline)", spec.fps));
+  step(3, "the decoder alone on the same file (filesrc ! decodebin ! fakesink sync=false)");
+  m.decoder = ingest::decode_only(video, s.runs.ingest);
+  step(4, fmt::format("paced replay at {} fps (live pipeline)", spec.fps));
   m.paced =
       run_replay("paced_replay", video, true, s.runs, (out / "frames_paced_replay.jsonl").string(), spec.frames);
-  step(4, fmt::format("live RTP loopback at {} fps on 127.0.0.1:{}", spec.fps, m.port));
+  step(5, fmt::format("live RTP loopback at {} fps on 127.0.0.1:{}", spec.fps, m.port));
   m.live =
       run_rtp_loopback("live_rtp", spec, m.port, s.runs, (out / "frames_live_rtp.jsonl").string());
-  step(5, fmt::format("live RTP loopback with the MAVLink vehicle (setpoints to a stand-in autopilot on 127.0.0.1)"));
+  step(6, fmt::format("live RTP loopback with the MAVLink vehicle (setpoints to a stand-in autopilot on 127.0.0.1)"));
   m.mavlink = run_mavlink_loopback(spec, m.port, s.runs, (out / "frames_live_rtp_mavlink.jsonl").string(),
                                    m.mavlink_setpoints_received);
-  step(6, "stock path (decode -> BGR -> OpenCV), one thread");
+  step(7, "stock path (decode -> BGR -> OpenCV), one thread");
   StockOptions sopt;
   sopt.expected_frames = spec.frames;
   m.stock = run_stock_path(video, s.stock, sopt);
-  step(7, "allocations per frame (tgboa_bench_allocs) and one control step");
+  step(8, "allocations per frame (tgboa_bench_allocs) and one control step");
   m.allocs = measure_allocations(
       {s.alloc_probe, video, std::min<std::uint64_t>(100, spec.frames / 4), s.config_path}, m.alloc_note);
   m.control_us = control_step_us(s.quick ? 20000 : 200000);
@@ -138,6 +150,7 @@ Figures figures(const Measured& m, const SceneSpec& spec) {
   f.fps_ratio = ours_fast.fps() / std::max(1e-9, stock_r.fps());
   f.cpu_ratio = stock_r.cpu_ms_per_frame() / std::max(1e-9, ours_fast.cpu_ms_per_frame());
   f.live_p99_us = ours_live.stage("total").p(0.99);
+  f.decoder_share = ours_fast.fps() / std::max(1e-9, m.decoder.fps());
   const core::LatencyHistogram& sp = m.mavlink.result.control.link.arrival_to_setpoint;
   f.setpoint_p50_us = sp.percentile_us(0.5);
   f.setpoint_p99_us = sp.percentile_us(0.99);
@@ -163,7 +176,10 @@ void print_table(std::ostream& os, const BenchSettings& s, const Measured& m, co
     os << fmt::format("{:<22}{:>8}{:>10.0f}{:>10.3f}{:>8}  {}\n", r.key, r.frames, r.fps(), r.cpu_ms_per_frame(),
                       r.drops, fmt_allocs(r.allocs));
   }
-  os << "  (frames/s: fast replay and stock frames / wall time; paced and live the arrival rate.\n"
+  os << fmt::format("{:<22}{:>8}{:>10.0f}{:>10.3f}{:>8}  {}\n", "decoder_alone", m.decoder.frames, m.decoder.fps(),
+                    m.decoder.cpu_ms_per_frame(), "-", fmt::format("{} only (max-threads {}, thread-type {})", m.decoder.decoder,
+                                                      m.decoder.decoder_max_threads, m.decoder.decoder_thread_type));
+  os << "  (frames/s: fast replay, decoder alone and stock frames / wall time; paced and live the arrival rate.\n"
         "   CPU: whole process, all threads, GStreamer decode included; ours also runs the 1 kHz controller,\n"
         "   and live RTP also the sender's x264 encoding (same process).\n"
         "   allocs: steady state, measured in a separate process by tgboa_bench_allocs on a lock-step replay\n"
@@ -185,6 +201,8 @@ void print_table(std::ostream& os, const BenchSettings& s, const Measured& m, co
                     fmt_us(f.setpoint_p99_us), fmt_us(f.setpoint_p50_us), fmt_us(f.setpoint_max_us),
                     m.mavlink.result.control.link.setpoints_sent, m.mavlink_setpoints_received);
   os << fmt::format("  fast replay                                  {:>10.0f} f/s  (target >= 1500)\n", f.paths[0].fps());
+  os << fmt::format("  fast replay / decoder alone, same file       {:>10.1f} %    (target >= 90%; {:.0f} of {:.0f} f/s)\n",
+                    100.0 * f.decoder_share, f.paths[0].fps(), m.decoder.fps());
   os << fmt::format("  allocations per frame, steady state (ours)   {:>10}      (target 0)\n",
                     f.ours_new.is_null() ? std::string("n/a") : fmt::format("{:.2f}", f.ours_new.get<double>()));
   os << fmt::format("  one control step (mean, in-process)          {:>10.2f} us   (target <= 2 us)\n", m.control_us);
@@ -214,7 +232,15 @@ json bench_json(const BenchSettings& s, const Measured& m, const Figures& f) {
                  {"vision_chain_p50_stock_over_ours_paced", f.vision_ratio_pipeline},
                  {"result_p50_stock_vision_over_ours_paced_total", f.e2e_ratio},
                  {"throughput_ours_fast_over_stock", f.fps_ratio},
-                 {"cpu_per_frame_stock_over_ours_fast", f.cpu_ratio}};
+                 {"cpu_per_frame_stock_over_ours_fast", f.cpu_ratio},
+                 {"throughput_ours_fast_over_decoder_alone", f.decoder_share}};
+  j["decoder_alone"] = {{"frames", m.decoder.frames}, {"wall_s", m.decoder.wall_s}, {"cpu_s", m.decoder.cpu_s},
+                        {"fps", m.decoder.fps()}, {"cpu_ms_per_frame", m.decoder.cpu_ms_per_frame()},
+                        {"decoder", m.decoder.decoder},
+                        {"max_threads_setting", s.runs.ingest.file_decoder_threads},
+                        {"thread_type_setting", thread_type_name(s.runs.ingest.file_decoder_thread_type)},
+                        {"max_threads", m.decoder.decoder_max_threads},
+                        {"thread_type", m.decoder.decoder_thread_type}};
   j["control_step_us"] = m.control_us;
   {
     const pipeline::VehicleLinkReport& l = m.mavlink.result.control.link;
@@ -232,6 +258,8 @@ json bench_json(const BenchSettings& s, const Measured& m, const Figures& f) {
                               target("live RTP + MAVLink p99 (arrival -> setpoint on the wire)", f.setpoint_p99_us,
                                      "<=", 2000, "us"),
                               target("fast replay throughput", f.paths[0].fps(), ">=", 1500, "frames/s"),
+                              target("fast replay share of the decoder alone, same file", 100.0 * f.decoder_share,
+                                     ">=", 90, "%"),
                               target("one control step (mean)", m.control_us, "<=", 2, "us")});
   if (!f.ours_new.is_null()) {
     j["targets"].push_back(target("operator new per frame, steady state", f.ours_new.get<double>(), "<=", 0, "allocs"));
@@ -270,7 +298,7 @@ bool run_bench(const BenchSettings& s, std::ostream& table) {
     samples[r.key] = series;
   }
   write_json(out / "bench_samples.json", samples, -1);
-  step(8, "plot -> " + (out / "bench.png").string());
+  step(9, "plot -> " + (out / "bench.png").string());
   if (s.plot) s.plot((out / "bench.json").string(), (out / "bench_samples.json").string(), (out / "bench.png").string());
   table.flush();
   const bool sane = f.check_fast.mismatches == 0 && m.stock.kernel_mismatches == 0;

@@ -1,5 +1,6 @@
 #include "gst_support.hpp"
 
+#include <cstdint>
 #include <cstring>
 #include <mutex>
 
@@ -120,6 +121,32 @@ GstMessage* pop_message(GstBus* bus, GstClockTime timeout, GstMessageType types)
   GstMessage* message = gst_bus_timed_pop_filtered(bus, timeout, types);
   if (message != nullptr) tsan_acquire(message);
   return message;
+}
+
+namespace {
+// Streaming thread (decodebin's autoplugging). Never throws.
+void on_deep_element_added(GstBin*, GstBin*, GstElement* element, gpointer user) noexcept {
+  GstElementFactory* factory = gst_element_get_factory(element);
+  if (factory == nullptr || std::strcmp(gst_plugin_feature_get_name(GST_PLUGIN_FEATURE(factory)), "avdec_h264") != 0) {
+    return;
+  }
+  const auto packed = reinterpret_cast<std::uintptr_t>(user);
+  const auto threads = static_cast<int>(packed >> 2);
+  const char* type = "auto";
+  switch (static_cast<DecoderThreadType>(packed & 3u)) {
+    case DecoderThreadType::kAuto: type = "auto"; break;
+    case DecoderThreadType::kFrame: type = "frame"; break;
+    case DecoderThreadType::kSlice: type = "slice"; break;
+  }
+  gst_util_set_object_arg(G_OBJECT(element), "thread-type", type);
+  g_object_set(element, "max-threads", threads, nullptr);
+}
+}  // namespace
+
+void configure_file_decoder(GstElement* bin, const IngestParams& params) {
+  const std::uintptr_t packed = (static_cast<std::uintptr_t>(params.file_decoder_threads) << 2) |
+                                static_cast<std::uintptr_t>(params.file_decoder_thread_type);
+  g_signal_connect(bin, "deep-element-added", G_CALLBACK(&on_deep_element_added), reinterpret_cast<gpointer>(packed));
 }
 
 std::string pending_error(GstBus* bus) {

@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "tgboa/core/gray_view.hpp"
+#include "tgboa/ingest/ingest_params.hpp"
 
 namespace tgboa::ingest::detail {
 
@@ -43,6 +44,13 @@ void tsan_acquire(const void* object) noexcept;
 
 // Pops messages until an error is found or the bus is empty; returns its text or "".
 [[nodiscard]] std::string pending_error(GstBus* bus);
+
+// Sets the file settings' threading (file_decoder_threads,
+// file_decoder_thread_type) on every avdec_h264 that decodebin creates
+// inside `bin` (deep-element-added), before it starts decoding. Call before
+// the pipeline leaves NULL. The settings travel in the signal's user data,
+// so nothing has to outlive the call.
+void configure_file_decoder(GstElement* bin, const IngestParams& params);
 
 // A new raw frame of `info`'s format (planar YUV, e.g. I420) holding y as its
 // luma plane and neutral grey (128) chroma, with PTS and duration set; the

@@ -874,6 +874,7 @@ VideoSource VideoSource::open_file(const std::string& path, bool realtime, const
   gst_caps_unref(stop_caps);
   GstElement* convert = params.convert_fallback ? s.add("videoconvert", "convert") : nullptr;
   GstElement* sink = s.add_appsink(/*live=*/false, /*sync=*/realtime);
+  detail::configure_file_decoder(s.pipeline, params);
   s.link_chain({src, decode});
   if (convert != nullptr) s.link_chain({convert, sink});
   s.convert_sink = convert != nullptr ? convert : sink;

@@ -7,12 +7,14 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "ingest_test_support.hpp"
 #include "support/run_process.hpp"
 #include "tgboa/core/config_error.hpp"
 #include "tgboa/core/yaml_params.hpp"
+#include "tgboa/ingest/decode_only.hpp"
 #include "tgboa/ingest/video_source.hpp"
 
 namespace tgboa::ingest {
@@ -53,8 +55,8 @@ struct Replay {
   SourceStats stats;
 };
 
-Replay replay(const std::string& path, bool realtime) {
-  VideoSource source = VideoSource::open_file(path, realtime, IngestParams{});
+Replay replay(const std::string& path, bool realtime, const IngestParams& params = IngestParams{}) {
+  VideoSource source = VideoSource::open_file(path, realtime, params);
   Replay r;
   testing::StopAfter<VideoSource> guard(source, 20s);
   const auto t0 = std::chrono::steady_clock::now();
@@ -90,6 +92,65 @@ TEST_F(RecordedFile, FastReplayYieldsEveryFrameOnceAndRepeatsExactly) {
   EXPECT_EQ(a.stats.caps_changes, 0U);
   std::printf("[ replay ] %d frames in %.3f s (%.0f frames/s), caps %s\n", kFrames, a.elapsed_s,
               kFrames / a.elapsed_s, a.stats.caps.c_str());
+}
+
+// The decoder-alone reference of `tgboa bench` decodes what replay yields,
+// with the threading the settings ask for (read back from avdec_h264).
+TEST_F(RecordedFile, DecoderAloneDecodesEveryFrameReplayYieldsWithTheAskedThreading) {
+  HardDeadline deadline(60s, "decoder alone");
+  const DecodeOnlyResult d = decode_only(path_, IngestParams{}, 20.0);
+  EXPECT_EQ(d.frames, static_cast<std::uint64_t>(kFrames));
+  EXPECT_EQ(d.decoder, "avdec_h264");
+  EXPECT_GT(d.wall_s, 0.0);
+  EXPECT_GT(d.cpu_s, 0.0);
+  EXPECT_EQ(d.decoder_max_threads, 0) << "0: libav's choice, the default";
+  EXPECT_EQ(d.decoder_thread_type, "auto");
+  for (const auto& [threads, type, name] : {std::tuple{1, DecoderThreadType::kSlice, "slice"},
+                                           std::tuple{2, DecoderThreadType::kFrame, "frame"}}) {
+    IngestParams p;
+    p.file_decoder_threads = threads;
+    p.file_decoder_thread_type = type;
+    const DecodeOnlyResult e = decode_only(path_, p, 20.0);
+    EXPECT_EQ(e.frames, static_cast<std::uint64_t>(kFrames)) << name;
+    EXPECT_EQ(e.decoder_max_threads, threads) << name;
+    EXPECT_EQ(e.decoder_thread_type, name);
+  }
+}
+
+// Threading changes how the decoder spreads its work, never the pictures.
+TEST_F(RecordedFile, EveryFileDecoderThreadingYieldsTheSameFrames) {
+  HardDeadline deadline(60s, "decoder threading");
+  const Replay reference = replay(path_, false);
+  ASSERT_TRUE(reference.status.ok && reference.status.eos) << reference.status.message;
+  for (const int threads : {1, 2, 3}) {
+    for (const auto& c : kDecoderThreadTypeChoices) {
+      IngestParams p;
+      p.file_decoder_threads = threads;
+      p.file_decoder_thread_type = c.value;
+      const Replay r = replay(path_, false, p);
+      ASSERT_TRUE(r.status.ok && r.status.eos) << c.name << " " << threads << ": " << r.status.message;
+      EXPECT_EQ(r.pts, reference.pts) << c.name << " " << threads;
+      EXPECT_EQ(r.means, reference.means) << c.name << " " << threads;
+    }
+  }
+}
+
+TEST(DecodeOnlyErrors, AMissingOrUndecodableFileIsAConfigErrorNamingIt) {
+  HardDeadline deadline(30s, "decode-only errors");
+  const std::string dir = tgboa::testing::make_temp_dir("decode-only");
+  const std::string text = dir + "/notes.mkv";
+  std::ofstream(text) << "not a video\n";
+  for (const std::string& path : {dir + "/missing.mkv", text}) {
+    try {
+      (void)decode_only(path, IngestParams{}, 10.0);
+      ADD_FAILURE() << path << " did not throw";
+    } catch (const core::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << what;
+      EXPECT_EQ(what.find('\n'), std::string::npos) << "one line: " << what;
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST_F(RecordedFile, RunTwiceOnOneSourceReplaysFromTheStart) {
@@ -311,6 +372,11 @@ TEST(IngestParams, ReadsYamlAndRejectsOutOfRangeKeys) {
   EXPECT_THROW(core::read_yaml_text("appsink_max_buffers: 0\n", q), core::ConfigError);
   EXPECT_THROW(core::read_yaml_text("codec: vp8\n", q), core::ConfigError);
   EXPECT_THROW(core::read_yaml_text("h264_payload_type: 33\n", q), core::ConfigError);
+  core::read_yaml_text("file_decoder_threads: 4\nfile_decoder_thread_type: frame\n", p);
+  EXPECT_EQ(p.file_decoder_threads, 4);
+  EXPECT_EQ(p.file_decoder_thread_type, DecoderThreadType::kFrame);
+  EXPECT_THROW(core::read_yaml_text("file_decoder_threads: 65\n", q), core::ConfigError);
+  EXPECT_THROW(core::read_yaml_text("file_decoder_thread_type: fast\n", q), core::ConfigError);
 }
 
 TEST(IngestParams, DefaultsAreTheLowLatencyOnes) {

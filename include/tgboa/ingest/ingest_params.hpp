@@ -17,6 +17,17 @@ namespace tgboa::ingest {
 
 enum class Codec { kH264, kJpeg };
 
+// avdec_h264's thread-type for files (replay). Frame threading decodes one
+// frame per thread in parallel and so holds that many frames back: the
+// fastest way through a recording, never the live path's choice.
+enum class DecoderThreadType { kAuto, kFrame, kSlice };
+
+inline constexpr std::array<core::Choice<DecoderThreadType>, 3> kDecoderThreadTypeChoices{{
+    {"auto", DecoderThreadType::kAuto},
+    {"frame", DecoderThreadType::kFrame},
+    {"slice", DecoderThreadType::kSlice},
+}};
+
 inline constexpr std::array<core::Choice<Codec>, 2> kCodecChoices{{
     {"h264", Codec::kH264},
     {"jpeg", Codec::kJpeg},
@@ -40,6 +51,8 @@ struct IngestParams {
   bool drop_damaged_frames = true;
   int decoder_threads = 1;
   int decoder_max_errors = -1;
+  int file_decoder_threads = 0;
+  DecoderThreadType file_decoder_thread_type = DecoderThreadType::kAuto;
   bool output_corrupt = false;
   bool ntp_capture_time = true;
   int ntp_extension_id = 1;
@@ -90,6 +103,12 @@ struct IngestParams {
     v.integer("decoder_threads", decoder_threads, {0, 64}, "threads",
               "avdec_h264 max-threads with thread-type=slice (live); 0 = one per core. Frame threading is never "
               "used live: it delays every frame by one frame per thread");
+    v.integer("file_decoder_threads", file_decoder_threads, {0, 64}, "threads",
+              "Replay: avdec_h264 max-threads for a recorded file; 0 = libav's choice (one per core)");
+    v.choice("file_decoder_thread_type", file_decoder_thread_type, kDecoderThreadTypeChoices,
+             "Replay: avdec_h264 thread-type for a recorded file. auto and frame decode a frame per thread in "
+             "parallel (a single-slice stream, x264's default, only parallelises that way); slice "
+             "parallelises within a frame and holds none back");
     v.integer("decoder_max_errors", decoder_max_errors, {-1, 1 << 30}, "errors",
               "Consecutive decode errors before the stream fails (avdec_h264/jpegdec max-errors); -1 never fails, "
               "errors are counted and the stream recovers at the next key frame");
