@@ -18,8 +18,10 @@ namespace tgboa::ingest {
 enum class Codec { kH264, kJpeg };
 
 // avdec_h264's thread-type for files (replay). Frame threading decodes one
-// frame per thread in parallel and so holds that many frames back: the
-// fastest way through a recording, never the live path's choice.
+// frame per thread in parallel and so holds that many frames back: the one
+// way to spread a single-slice recording over the cores, never the live
+// path's choice. Slice threading holds nothing back but needs a sliced
+// stream (docs/ingest.md, "Decoder threading").
 enum class DecoderThreadType { kAuto, kFrame, kSlice };
 
 inline constexpr std::array<core::Choice<DecoderThreadType>, 3> kDecoderThreadTypeChoices{{
@@ -107,7 +109,7 @@ struct IngestParams {
               "Replay: avdec_h264 max-threads for a recorded file; 0 = libav's choice (one per core)");
     v.choice("file_decoder_thread_type", file_decoder_thread_type, kDecoderThreadTypeChoices,
              "Replay: avdec_h264 thread-type for a recorded file. auto and frame decode a frame per thread in "
-             "parallel (a single-slice stream, x264's default, only parallelises that way); slice "
+             "parallel (the only way a single-slice stream parallelises); slice "
              "parallelises within a frame and holds none back");
     v.integer("decoder_max_errors", decoder_max_errors, {-1, 1 << 30}, "errors",
               "Consecutive decode errors before the stream fails (avdec_h264/jpegdec max-errors); -1 never fails, "
