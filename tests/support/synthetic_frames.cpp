@@ -82,6 +82,28 @@ cv::Mat random_noise_frame(int width_px, int height_px, std::uint32_t seed) {
   return img;
 }
 
+std::vector<cv::Mat> random_histogram_frames(int count, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::vector<cv::Mat> frames;
+  for (int n = 0; n < count; ++n) {
+    const int w = 1 + static_cast<int>(rng() % 200);
+    const int h = 1 + static_cast<int>(rng() % 120);
+    const int lo = static_cast<int>(rng() % 256);
+    const int hi = lo + static_cast<int>(rng() % (256 - lo));
+    std::uniform_int_distribution<int> a(lo, hi);
+    std::uniform_int_distribution<int> b(0, 255);
+    cv::Mat m(h, w, CV_8UC1);
+    const int mix = static_cast<int>(rng() % 4);
+    for (int y = 0; y < h; ++y) {
+      for (int x = 0; x < w; ++x) {
+        m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(static_cast<int>(rng() % 4) < mix ? b(rng) : a(rng));
+      }
+    }
+    frames.push_back(m);
+  }
+  return frames;
+}
+
 std::vector<int> paper_experiment_blocked(int experiment) {
   switch (experiment) {
     case 1: return {1, 9, 10, 11, 12, 13};  // Section 3.1, Figure 6a

@@ -31,6 +31,12 @@ struct FrameStyle {
 // Uniform noise image (every grey level, worst case for the labeller).
 [[nodiscard]] cv::Mat random_noise_frame(int width_px, int height_px, std::uint32_t seed);
 
+// `count` small images (1-200 x 1-120 px) with random histogram shapes:
+// pixels uniform in a random [lo, hi], mixed in a random share with uniform
+// noise, so narrow, flat and multi-modal histograms all occur. The same
+// seed gives the same images.
+[[nodiscard]] std::vector<cv::Mat> random_histogram_frames(int count, std::uint32_t seed);
+
 // The paper's three experiments: regions holding objects (Sections 3.1-3.3).
 [[nodiscard]] std::vector<int> paper_experiment_blocked(int experiment);
 

@@ -111,23 +111,10 @@ TEST(FusedLabel, MatchesMaskPathAndOpenCvOnSeededObjectFrames) {
 
 TEST(FusedLabel, MatchesMaskPathOnArbitraryHistogramsAndNoise) {
   // otsu_test's random-histogram images, both polarities.
-  std::mt19937 rng(1234);
-  for (int n = 0; n < 200; ++n) {
-    const int w = 1 + static_cast<int>(rng() % 200);
-    const int h = 1 + static_cast<int>(rng() % 120);
-    const int lo = static_cast<int>(rng() % 256);
-    const int hi = lo + static_cast<int>(rng() % (256 - lo));
-    std::uniform_int_distribution<int> a(lo, hi);
-    std::uniform_int_distribution<int> b(0, 255);
-    cv::Mat m(h, w, CV_8UC1);
-    const int mix = static_cast<int>(rng() % 4);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(static_cast<int>(rng() % 4) < mix ? b(rng) : a(rng));
-      }
-    }
+  const std::vector<cv::Mat> frames = tgboa::testing::random_histogram_frames(200, 1234);
+  for (std::size_t n = 0; n < frames.size(); ++n) {
     const Polarity pol = n % 2 ? Polarity::kDark : Polarity::kBright;
-    expect_fused_matches(m, Binarizer(pol), "case " + std::to_string(n) + name_of(pol));
+    expect_fused_matches(frames[n], Binarizer(pol), "case " + std::to_string(n) + name_of(pol));
   }
   // components_test's binary noise (every grey level: uniform noise too).
   for (std::uint32_t seed = 1; seed <= 30; ++seed) {

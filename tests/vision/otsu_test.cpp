@@ -1,7 +1,6 @@
 #include <gtest/gtest.h>
 
 #include <opencv2/imgproc.hpp>
-#include <random>
 
 #include "support/synthetic_frames.hpp"
 #include "tgboa/bench/stock_chain.hpp"
@@ -38,20 +37,9 @@ TEST(Otsu, MatchesOpenCvOnSeededObjectFrames) {
 
 TEST(Otsu, MatchesOpenCvOnArbitraryHistograms) {
   // Random images with random histogram shapes, including narrow and multi-modal ones.
-  std::mt19937 rng(1234);
-  for (int n = 0; n < 200; ++n) {
-    const int w = 1 + static_cast<int>(rng() % 200);
-    const int h = 1 + static_cast<int>(rng() % 120);
-    const int lo = static_cast<int>(rng() % 256);
-    const int hi = lo + static_cast<int>(rng() % (256 - lo));
-    std::uniform_int_distribution<int> a(lo, hi);
-    std::uniform_int_distribution<int> b(0, 255);
-    cv::Mat m(h, w, CV_8UC1);
-    const int mix = static_cast<int>(rng() % 4);
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) m.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(static_cast<int>(rng() % 4) < mix ? b(rng) : a(rng));
-    }
-    expect_same_as_opencv(m, Polarity::kBright, "case " + std::to_string(n));
+  const std::vector<cv::Mat> frames = testing::random_histogram_frames(200, 1234);
+  for (std::size_t n = 0; n < frames.size(); ++n) {
+    expect_same_as_opencv(frames[n], Polarity::kBright, "case " + std::to_string(n));
   }
 }
 
