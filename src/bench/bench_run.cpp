@@ -64,13 +64,6 @@ struct Figures {
   json ours_new;  // operator new per frame of ours, or null
 };
 
-std::string thread_type_name(ingest::DecoderThreadType type) {
-  for (const auto& c : ingest::kDecoderThreadTypeChoices) {
-    if (c.value == type) return std::string(c.name);
-  }
-  return "?";
-}
-
 void step(int i, const std::string& what) { std::fprintf(stderr, "tgboa bench: [%d/9] %s\n", i, what.c_str()); }
 
 // The live RTP loopback again, with the vehicle a real MAVLink link to a
@@ -238,7 +231,7 @@ json bench_json(const BenchSettings& s, const Measured& m, const Figures& f) {
                         {"fps", m.decoder.fps()}, {"cpu_ms_per_frame", m.decoder.cpu_ms_per_frame()},
                         {"decoder", m.decoder.decoder},
                         {"max_threads_setting", s.runs.ingest.file_decoder_threads},
-                        {"thread_type_setting", thread_type_name(s.runs.ingest.file_decoder_thread_type)},
+                        {"thread_type_setting", std::string(ingest::decoder_thread_type_name(s.runs.ingest.file_decoder_thread_type))},
                         {"max_threads", m.decoder.decoder_max_threads},
                         {"thread_type", m.decoder.decoder_thread_type}};
   j["control_step_us"] = m.control_us;

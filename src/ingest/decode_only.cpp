@@ -18,8 +18,14 @@ struct Counts {
   std::atomic<std::uint64_t> frames{0};
   std::mutex mutex;
   std::string decoder;  // guarded by mutex
-  GstElement* decoder_element = nullptr;  // a reference, guarded by mutex; released by the caller
+  GstElement* decoder_element = nullptr;  // our reference, guarded by mutex
   GstElement* sink_element = nullptr;  // where decodebin's video pad links (owned by the pipeline)
+  Counts() = default;
+  Counts(const Counts&) = delete;
+  Counts& operator=(const Counts&) = delete;
+  ~Counts() {
+    if (decoder_element != nullptr) gst_object_unref(decoder_element);
+  }
 };
 
 // fakesink's streaming thread.
@@ -113,15 +119,9 @@ DecodeOnlyResult decode_only(const std::string& path, const IngestParams& params
     throw core::ConfigError("ingest.file", path + ": no such file");
   }
   detail::ensure_gst_init();
-  Counts counts;
   // Declared before the pipeline, so destroyed after it: the streaming
   // threads that write counts are gone by then.
-  struct DecoderRef {
-    Counts& c;
-    ~DecoderRef() {
-      if (c.decoder_element != nullptr) gst_object_unref(c.decoder_element);
-    }
-  } decoder_ref{counts};
+  Counts counts;
   Pipeline p;
   p.pipeline = gst_pipeline_new("decode-only");
   p.bus = detail::pipeline_bus(p.pipeline);

@@ -132,13 +132,9 @@ void on_deep_element_added(GstBin*, GstBin*, GstElement* element, gpointer user)
   }
   const auto packed = reinterpret_cast<std::uintptr_t>(user);
   const auto threads = static_cast<int>(packed >> 2);
-  const char* type = "auto";
-  switch (static_cast<DecoderThreadType>(packed & 3u)) {
-    case DecoderThreadType::kAuto: type = "auto"; break;
-    case DecoderThreadType::kFrame: type = "frame"; break;
-    case DecoderThreadType::kSlice: type = "slice"; break;
-  }
-  gst_util_set_object_arg(G_OBJECT(element), "thread-type", type);
+  // The nick as a C string for GObject: the choice names are literals.
+  const std::string_view type = decoder_thread_type_name(static_cast<DecoderThreadType>(packed & 3u));
+  gst_util_set_object_arg(G_OBJECT(element), "thread-type", type.data());
   g_object_set(element, "max-threads", threads, nullptr);
 }
 }  // namespace

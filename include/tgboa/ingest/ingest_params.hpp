@@ -9,6 +9,7 @@
 
 #include <array>
 #include <string>
+#include <string_view>
 
 #include "tgboa/core/params.hpp"
 #include "tgboa/ingest/srtp_params.hpp"
@@ -29,6 +30,15 @@ inline constexpr std::array<core::Choice<DecoderThreadType>, 3> kDecoderThreadTy
     {"frame", DecoderThreadType::kFrame},
     {"slice", DecoderThreadType::kSlice},
 }};
+
+// The setting's name for a thread type, which is also avdec_h264's nick for
+// its thread-type flag (GstLibAVVidDecThreadType), so one table serves both.
+[[nodiscard]] constexpr std::string_view decoder_thread_type_name(DecoderThreadType type) noexcept {
+  for (const auto& c : kDecoderThreadTypeChoices) {
+    if (c.value == type) return c.name;
+  }
+  return "auto";
+}
 
 inline constexpr std::array<core::Choice<Codec>, 2> kCodecChoices{{
     {"h264", Codec::kH264},
