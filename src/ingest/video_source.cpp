@@ -932,10 +932,12 @@ Status VideoSource::run(FrameCallback on_frame) {
     ~Teardown() {
       s.snapshot_jitter_stats();
       s.running.store(false);
+      gst_element_set_state(s.pipeline, GST_STATE_NULL);
+      // Counted after NULL, when no streaming thread can still bring a frame
+      // to the sink: every frame that reached it is then pulled or dropped.
       const std::uint64_t reached = s.frames_reached_sink.load(std::memory_order_relaxed);
       const std::uint64_t pulled = s.frames_pulled.load(std::memory_order_relaxed);
       s.frames_dropped_at_sink.store(reached > pulled ? reached - pulled : 0, std::memory_order_relaxed);
-      gst_element_set_state(s.pipeline, GST_STATE_NULL);
       s.reset_srtp_after_run();
       gst_bus_set_flushing(s.bus, TRUE);  // drop stale messages of this run
       gst_bus_set_flushing(s.bus, FALSE);

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <random>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -104,11 +105,26 @@ IngestParams loopback_params(Codec codec) {
   return p;
 }
 
+// The transport (socket, gate, jitter buffer, depayloader, decoder) must
+// deliver `fraction` of the sent frames to the appsink. The appsink itself
+// keeps only the newest appsink_max_buffers frames: on a loaded machine the
+// decoder's first frames can come in a burst faster than the consumer wakes,
+// and the oldest of them are dropped by that declared live policy. Such drops
+// must be counted, every one of them, and stay few.
+void expect_transport_kept_frames(const SourceStats& stats, std::size_t delivered, int sent, double fraction,
+                                  const char* what) {
+  EXPECT_GE(stats.frames_reached_sink, testing::required_frames(sent, fraction))
+      << what << ": " << (sent - static_cast<long long>(stats.frames_reached_sink)) << " of " << sent
+      << " lost before the sink; rtp lost=" << stats.rtp_packets_lost;
+  EXPECT_EQ(delivered + stats.frames_dropped_at_sink, stats.frames_reached_sink)
+      << what << ": every frame that reached the sink is handed over or counted as dropped there";
+  EXPECT_GE(delivered, testing::required_frames(sent, 0.95))
+      << what << ": " << stats.frames_dropped_at_sink << " frames dropped at the sink, the consumer fell behind";
+}
+
 void expect_faithful_stream(const LoopbackResult& r, int count, int width_px, int height_px, const char* what) {
   ASSERT_TRUE(r.status.ok) << what << ": " << r.status.message;
-  const std::size_t needed = testing::required_frames(count, 0.99);
-  EXPECT_GE(r.frames.size(), needed) << what << ": lost " << (count - static_cast<int>(r.frames.size()))
-                                     << " of " << count << "; stats lost=" << r.stats.rtp_packets_lost;
+  expect_transport_kept_frames(r.stats, r.frames.size(), count, 0.99, what);
   int previous_index = -1;
   for (std::size_t i = 0; i < r.frames.size(); ++i) {
     const Received& f = r.frames[i];
@@ -254,18 +270,30 @@ TEST(RtpLoopback, SurvivesGarbageDatagramsMixedIntoTheStream) {
   });
   int readable = 0;
   int total = 0;
+  std::vector<bool> seen(kCount, false);
   const Status status = source.run([&](const DecodedFrame& f) {
     ++total;
-    if (testing::decode_index(f.y) >= 0) ++readable;
+    const int index = testing::decode_index(f.y);
+    if (index >= 0) ++readable;
+    if (index >= 0 && index < kCount) seen[static_cast<std::size_t>(index)] = true;
   });
   sender_thread.join();
   noise_thread.join();
   const SourceStats stats = source.stats();
-  std::printf("[ garbage ] %d frames (%d readable), invalid=%llu foreign=%llu warnings=%llu decoder=%llu lost=%llu\n",
+  std::string missing;
+  for (int i = 0; i < kCount; ++i) {
+    if (!seen[static_cast<std::size_t>(i)]) missing += " " + std::to_string(i);
+  }
+  std::printf("[ garbage ] %d frames (%d readable), invalid=%llu foreign=%llu ssrc_changes=%llu warnings=%llu "
+              "decoder=%llu lost=%llu reached_sink=%llu dropped_at_sink=%llu discarded_damaged=%llu missing:%s\n",
               total, readable, static_cast<unsigned long long>(stats.rtp_invalid_packets),
               static_cast<unsigned long long>(stats.rtp_foreign_packets),
+              static_cast<unsigned long long>(stats.rtp_ssrc_changes),
               static_cast<unsigned long long>(stats.warnings), static_cast<unsigned long long>(stats.decoder_warnings),
-              static_cast<unsigned long long>(stats.rtp_packets_lost));
+              static_cast<unsigned long long>(stats.rtp_packets_lost),
+              static_cast<unsigned long long>(stats.frames_reached_sink),
+              static_cast<unsigned long long>(stats.frames_dropped_at_sink),
+              static_cast<unsigned long long>(stats.frames_discarded_damaged), missing.c_str());
   // Garbage that arrives before the stream's SSRC is locked passes the gate
   // uncounted; the noise starts after the stream, so normally all 200 count.
   if (!testing::kUnderTsan) {
@@ -273,8 +301,8 @@ TEST(RtpLoopback, SurvivesGarbageDatagramsMixedIntoTheStream) {
         << "every garbage datagram is counted";
   }
   EXPECT_TRUE(status.ok) << status.message;
-  EXPECT_GE(static_cast<std::size_t>(total), testing::required_frames(kCount, 0.98))
-      << "the stream must go on around the garbage";
+  expect_transport_kept_frames(stats, static_cast<std::size_t>(total), kCount, 0.98,
+                               "the stream must go on around the garbage");
   EXPECT_EQ(readable, total) << "with output_corrupt off, damaged frames are dropped, not shown";
 }
 
