@@ -151,6 +151,8 @@ world:
   goal_keepout_m: 3.0
 
 render:
+  style: flat                 # the paper's look; natural: sky, ground, sun, sensor (docs/world.md)
+  camera_mount: gimbal        # level whatever the roll and pitch
   sensing_range_m: 15.0       # only obstacles this near are drawn
   near_plane_m: 0.05
   background_level: 45

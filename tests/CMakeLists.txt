@@ -107,7 +107,7 @@ tgboa_add_test(bench_cli_test SOURCES app/bench_cli_test.cpp LIBS nlohmann_json:
                LABELS bench)
 add_dependencies(bench_cli_test tgboa)
 tgboa_add_test(world_test SOURCES world/obstacle_test.cpp world/world_file_test.cpp world/world_generator_test.cpp
-               world/world_camera_test.cpp LIBS tgboa_world LABELS unit)
+               world/world_camera_test.cpp world/natural_render_test.cpp LIBS tgboa_world LABELS unit)
 add_subdirectory(fuzz)
 tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp demo/world_stats_test.cpp demo/world_json_test.cpp
                LIBS tgboa_demo LABELS unit)

@@ -35,7 +35,16 @@ bool WorldView::observe(std::uint64_t k, const pipeline::VehicleSnapshot& v) {
   distance_m_.store(judge_.distance_to_goal_m(), std::memory_order_relaxed);
   region_.store(v.region, std::memory_order_relaxed);
   mode_.store(static_cast<int>(v.mode), std::memory_order_relaxed);
-  camera_.render(*world_, v.p_world_m, v.euler_rad.z(), k, frame_);
+  world::CameraPose pose;
+  pose.p_world_m = v.p_world_m;
+  pose.euler_rad = v.euler_rad;
+  // The view's turn rates, for the natural style's motion blur: the Euler
+  // angles' change since the last frame (small angles between frames).
+  if (has_last_ && v.t_s > last_t_s_) pose.rates_rad_s = (v.euler_rad - last_euler_rad_) / (v.t_s - last_t_s_);
+  has_last_ = true;
+  last_t_s_ = v.t_s;
+  last_euler_rad_ = v.euler_rad;
+  camera_.render(*world_, pose, k, frame_);
   if (video_ != nullptr && k % static_cast<std::uint64_t>(video_every_) == 0 && v.t_s <= video_max_s_) {
     video_->add(frame_, v, judge_.distance_to_goal_m(), static_cast<std::int64_t>(k) * period_ns_);
   }

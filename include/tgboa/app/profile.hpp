@@ -50,7 +50,7 @@ struct Profile {
     v.section("ingest", ingest, "Video input: RTP over UDP, files and test patterns (GStreamer, docs/ingest.md).");
     v.section("pipeline", pipeline, "The real-time pipeline: frame pool, 1 kHz control thread, replanning, telemetry.");
     v.section("world", world, "`tgboa demo`: the seeded random worlds between start f_A and goal f_B (docs/world.md).");
-    v.section("render", render, "`tgboa demo`: the world camera (level gimbal, looking along body x; docs/world.md).");
+    v.section("render", render, "`tgboa demo`: the world camera (its style and mount, looking along body x; docs/world.md).");
     v.section("demo", demo, "`tgboa demo`: the closed-loop flight (vehicle size, goal, time limit; docs/demo.md).");
     v.section("sitl", sitl, "`tgboa sitl`: the simulated PX4-like autopilot (modes, rates, setpoint shaping; docs/sitl.md).");
     v.section("mavlink", mavlink, "`tgboa live --mavlink`: the link to a real autopilot (setpoints, obstacles, failsafes; docs/mavlink.md).");

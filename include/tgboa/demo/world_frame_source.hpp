@@ -61,6 +61,9 @@ class WorldView {
   double video_max_s_;
   std::int64_t period_ns_;
   cv::Mat frame_;
+  bool has_last_ = false;
+  double last_t_s_ = 0.0;
+  Eigen::Vector3d last_euler_rad_ = Eigen::Vector3d::Zero();
   std::atomic<double> distance_m_{0.0};
   std::atomic<int> region_{0};
   std::atomic<int> mode_{0};
