@@ -115,6 +115,13 @@ tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp demo/world_stats_tes
 tgboa_add_test(demo_flight_test SOURCES demo/closed_loop_flight_test.cpp
                LIBS tgboa_app_lib nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(demo_flight_test tgboa)
+# `tgboa demo` tasks as a Slurm job array on a one-node cluster of its own (tools/slurm-cluster), each equal to
+# the same command run directly; skipped (77) without Slurm and MUNGE. Serial: its tasks take both cores. Its own
+# label keeps it out of the TSan pass (which selects pipeline|integration): eight flights there prove nothing new.
+add_test(NAME SlurmArray.DemoTasksMatchDirectRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo/slurm_array_test.sh $<TARGET_FILE:tgboa>)
+set_tests_properties(SlurmArray.DemoTasksMatchDirectRuns PROPERTIES LABELS slurm SKIP_RETURN_CODE 77
+                     TIMEOUT 240 RUN_SERIAL TRUE)
 endif()  # NOT TGBOA_PURE_ONLY
 # The MAVLink 2 codec (src/mavlink): CRC, messages (CRC_EXTRA from the XML rule), framing, the stream parser,
 # signing. OpenSSL's libcrypto is the independent SHA-256 the signatures are checked against (tests only).
