@@ -110,6 +110,7 @@ tgboa_add_test(world_test SOURCES world/obstacle_test.cpp world/world_file_test.
                world/world_camera_test.cpp world/natural_render_test.cpp LIBS tgboa_world LABELS unit)
 add_subdirectory(fuzz)
 tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp demo/world_stats_test.cpp demo/world_json_test.cpp
+               demo/region_truth_test.cpp
                LIBS tgboa_demo LABELS unit)
 # Closed-loop flights through the real pipeline (lock-step and RTP on loopback) and the demo CLI.
 tgboa_add_test(demo_flight_test SOURCES demo/closed_loop_flight_test.cpp

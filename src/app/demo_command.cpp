@@ -78,6 +78,7 @@ demo::WorldResult world_result(const world::World& w, std::uint32_t seed, const 
   r.escapes = f.run.control.escapes;
   r.time_limit_s = f.time_limit_s;
   r.latency = &f.run.telemetry.total;
+  r.regions = f.regions;
   r.error = f.error;
   return r;
 }

@@ -1,7 +1,8 @@
 # Closed-loop flight through a simulated world (tgboa demo): the
 # world camera as a pipeline source (lock-step) or an RTP stream, the flight
 # referee, the annotated camera video and the no-avoidance baseline.
-add_library(tgboa_demo STATIC flight_judge.cpp camera_video.cpp world_frame_source.cpp demo_runner.cpp)
+add_library(tgboa_demo STATIC flight_judge.cpp camera_video.cpp world_frame_source.cpp demo_runner.cpp
+            region_truth.cpp)
 target_link_libraries(tgboa_demo PUBLIC tgboa_world tgboa_vision_cv tgboa_pipeline tgboa_ingest tgboa_flight tgboa_options
                       fmt::fmt)
 # What `tgboa demo` reports: world.json, and the one- and many-world statistics.

@@ -41,12 +41,17 @@ WorldFlight fly_world(const world::World& world, const FlightSettings& settings)
     video.emplace(settings.video_path, settings.width_px, settings.height_px, video_fps, config.vision.grid_rows,
                   config.vision.grid_cols);
   }
+  // The truth is scored where frames are matched exactly: lock-step.
+  std::optional<RegionTruth> truth;
+  if (settings.transport == Transport::kDirect) truth.emplace(config.vision, settings.width_px, settings.height_px);
   WorldView view(world, config.camera, settings.width_px, settings.height_px, settings.render, settings.demo,
-                 out.time_limit_s, settings.render_seed, video ? &*video : nullptr, settings.interrupt);
+                 out.time_limit_s, settings.render_seed, video ? &*video : nullptr, settings.interrupt,
+                 truth ? &*truth : nullptr);
 
   if (settings.transport == Transport::kDirect) {
-    WorldFrameSource source(view, feedback, settings.demo.fps_hz);
-    out.run = pipeline::run_pipeline(config, pipeline::PipelineParts{source, &vehicle, {}});
+    WorldFrameSource source(view, feedback);
+    out.run = pipeline::run_pipeline(config, pipeline::PipelineParts{source, &vehicle, {&*truth}});
+    out.regions = truth->score();
     if (out.run.error) {
       out.error = out.run.error->stage + ": " + out.run.error->what;
     } else if (!out.run.source_end.ok) {

@@ -14,12 +14,13 @@ namespace tgboa::demo {
 
 WorldView::WorldView(const world::World& world, const plan::CameraParams& camera, int width_px, int height_px,
                      const world::RenderParams& render, const DemoParams& demo, double time_limit_s,
-                     std::uint32_t seed, CameraVideo* video, const std::atomic<bool>* interrupt)
+                     std::uint32_t seed, CameraVideo* video, const std::atomic<bool>* interrupt, RegionTruth* truth)
     : world_(&world),
       camera_(camera, width_px, height_px, render, seed),
       judge_(world, demo.drone_radius_m, demo.goal_radius_m, time_limit_s),
       video_(video),
       interrupt_(interrupt),
+      truth_(truth),
       video_every_(demo.video_every_frames),
       video_max_s_(demo.video_max_s),
       period_ns_(static_cast<std::int64_t>(std::llround(1e9 / demo.fps_hz))) {
@@ -45,6 +46,7 @@ bool WorldView::observe(std::uint64_t k, const pipeline::VehicleSnapshot& v) {
   last_t_s_ = v.t_s;
   last_euler_rad_ = v.euler_rad;
   camera_.render(*world_, pose, k, frame_);
+  if (truth_ != nullptr) truth_->add_frame(pts_ns(k), camera_.truth_mask());
   if (video_ != nullptr && k % static_cast<std::uint64_t>(video_every_) == 0 && v.t_s <= video_max_s_) {
     video_->add(frame_, v, judge_.distance_to_goal_m(), static_cast<std::int64_t>(k) * period_ns_);
   }
@@ -73,7 +75,7 @@ pipeline::SourceEnd WorldFrameSource::run(pipeline::FrameSink& sink) {
     if (!view_.observe(k, v)) return {true, true, "flight over: " + view_.judge().outcome().end_reason()};
     pipeline::SourceFrame frame;
     frame.y = vision::gray_view_of(view_.frame());
-    frame.pts_ns = static_cast<std::int64_t>(k) * period_ns_;
+    frame.pts_ns = view_.pts_ns(k);
     frame.arrival_ns = core::monotonic_ns();
     frames_.fetch_add(1, std::memory_order_relaxed);
     if (!sink.on_frame(frame)) return {true, false, "stopped by the pipeline"};

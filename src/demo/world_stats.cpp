@@ -37,6 +37,17 @@ json outcome_json(const FlightOutcome& o) {
           {"final_position_m", vec(o.final_position_m)}};
 }
 
+json region_score_json(const RegionScore& s) {
+  return {{"frames", s.frames},
+          {"unscored_frames", s.unscored_frames},
+          {"true_blocked", s.true_blocked},
+          {"false_blocked", s.false_blocked},
+          {"missed", s.missed},
+          {"true_free", s.true_free},
+          {"precision", nullable(s.precision())},
+          {"recall", nullable(s.recall())}};
+}
+
 json world_result_json(const WorldResult& r, const std::string& transport) {
   json j = {{"world", r.world},
             {"transport", transport},
@@ -52,6 +63,7 @@ json world_result_json(const WorldResult& r, const std::string& transport) {
             {"collision_rate", r.flight.collided ? 1.0 : 0.0},
             {"baseline_success_rate", r.baseline.success() ? 1.0 : 0.0},
             {"median_time_to_goal_s", nullable(r.flight.time_to_goal_s)}};
+  if (r.regions) j["regions"] = region_score_json(*r.regions);
   if (!r.error.empty()) j["error"] = r.error;
   return j;
 }
@@ -70,6 +82,12 @@ std::string world_result_text(const WorldResult& r) {
                    "frames (paper: 26-30 ms per frame)\n",
                    total.percentile_us(0.5), total.percentile_us(0.99), total.percentile_us(0.999), total.max_us(),
                    total.count());
+  if (r.regions) {
+    s += fmt::format("blocked regions vs the camera's truth: precision {:.3f}, recall {:.3f} over {} frames "
+                     "({} missed, {} falsely blocked)\n",
+                     r.regions->precision(), r.regions->recall(), r.regions->frames, r.regions->missed,
+                     r.regions->false_blocked);
+  }
   s += fmt::format("baseline (straight at the goal, no avoidance): {} ({})\n",
                    r.baseline.success() ? "success" : "failed", r.baseline.end_reason());
   return s;
@@ -91,6 +109,10 @@ void WorldStats::add(const WorldResult& r) {
   if (r.flight.success()) times_s_.push_back(r.flight.time_to_goal_s);
   if (r.baseline.success()) baseline_times_s_.push_back(r.baseline.time_to_goal_s);
   if (r.latency != nullptr) latency_.merge(*r.latency);
+  if (r.regions) {
+    if (!regions_) regions_.emplace();
+    regions_->add(*r.regions);
+  }
   flights_.push_back({{"seed", r.seed},
                       {"obstacles", r.obstacles},
                       {"flight", outcome_json(r.flight)},
@@ -98,6 +120,7 @@ void WorldStats::add(const WorldResult& r) {
                       {"escapes", r.escapes},
                       {"latency_us", latency_or_empty(r.latency)},
                       {"baseline", outcome_json(r.baseline)}});
+  if (r.regions) flights_.back()["regions"] = region_score_json(*r.regions);
   if (!r.error.empty()) flights_.back()["error"] = r.error;
 }
 
@@ -115,7 +138,7 @@ std::uint32_t WorldStats::last_seed() const noexcept {
 }
 
 json WorldStats::summary_json() const {
-  return {{"worlds", worlds_},
+  json j = {{"worlds", worlds_},
           {"seeds", {first_seed_, last_seed()}},
           {"transport", transport_},
           {"success_rate", success_rate()},
@@ -125,6 +148,8 @@ json WorldStats::summary_json() const {
           {"median_time_to_goal_s", nullable(median_time_to_goal_s())},
           {"baseline_median_time_to_goal_s", nullable(baseline_median_time_to_goal_s())},
           {"latency_us", pipeline::histogram_json(latency_)}};
+  if (regions_) j["regions"] = region_score_json(*regions_);
+  return j;
 }
 
 std::string WorldStats::table_text() const {
@@ -139,6 +164,10 @@ std::string WorldStats::table_text() const {
   s += fmt::format("{:<28} {:>12.0f} {:>12}\n", "latency p99 [us]", latency_.percentile_us(0.99), "-");
   s += fmt::format("latency over {} frames: p50 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us (paper: 26-30 ms)\n",
                    latency_.count(), latency_.percentile_us(0.5), latency_.percentile_us(0.999), latency_.max_us());
+  if (regions_) {
+    s += fmt::format("blocked regions vs the camera's truth over {} frames: precision {:.3f}, recall {:.3f}\n",
+                     regions_->frames, regions_->precision(), regions_->recall());
+  }
   return s;
 }
 

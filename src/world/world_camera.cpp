@@ -499,6 +499,7 @@ void WorldCamera::draw_obstacles(const World& world, const CameraPose& pose, Cam
     texture_offset_.resize(world.obstacles.size() + 1);
   }
 
+  cv::Rect drawn;  // the union of what was drawn, where the textures go
   for (const auto& [distance_m, index] : order_) {
     const Obstacle& o = world.obstacles[index];
     const auto label = static_cast<std::uint16_t>(std::min<std::size_t>(index + 1, 0xffff));
@@ -610,15 +611,16 @@ void WorldCamera::draw_obstacles(const World& world, const CameraPose& pose, Cam
       bounds = image;
     }
     if (boxes != nullptr && !bounds.empty()) boxes->push_back({index, bounds});
+    drawn = drawn.empty() ? bounds : (bounds.empty() ? drawn : (drawn | bounds));
   }
 
-  if (natural && !order_.empty()) {
+  if (natural && !drawn.empty()) {
     // Each obstacle's texture, in screen space (it does not follow the
     // surface as the view moves; per frame it is what a texture looks like).
-    for (int y = 0; y < height_px_; ++y) {
+    for (int y = drawn.y; y < drawn.y + drawn.height; ++y) {
       const auto* lab = labels_.ptr<std::uint16_t>(y);
       auto* rad = radiance_.ptr<float>(y);
-      for (int x = 0; x < width_px_; ++x) {
+      for (int x = drawn.x; x < drawn.x + drawn.width; ++x) {
         const std::uint16_t l = lab[x];
         if (l == 0) continue;
         const cv::Point& off = texture_offset_[l];

@@ -1,6 +1,7 @@
 // Closed-loop flights through worlds, through the real pipeline: the wall
 // that blocks the straight path (direct and over RTP on 127.0.0.1), an empty
-// world, determinism, and the no-avoidance baseline.
+// world, determinism, the no-avoidance baseline, and the decided regions
+// scored against the camera's truth.
 
 #include <gtest/gtest.h>
 
@@ -55,6 +56,30 @@ TEST(ClosedLoopFlight, GoesRoundOrOverAWallThatBlocksTheStraightPath) {
   EXPECT_EQ(f.run.frames_in, f.run.frames_planned);  // lock-step: every frame decided
   const FlightOutcome baseline = fly_baseline(w, s);
   EXPECT_TRUE(baseline.collided);  // straight at the goal goes through the wall
+  // Flat frames are segmented perfectly: every decided region is the truth's.
+  ASSERT_TRUE(f.regions.has_value());
+  EXPECT_EQ(f.regions->frames, f.run.frames_planned);
+  EXPECT_EQ(f.regions->unscored_frames, 0u);
+  EXPECT_GT(f.regions->true_blocked, 100u);  // the wall was seen
+  EXPECT_EQ(f.regions->missed, 0u);
+  EXPECT_EQ(f.regions->false_blocked, 0u);
+}
+
+TEST(ClosedLoopFlight, NaturalFramesAreScoredAgainstTheirTruth) {
+  // The demo profile (one global Otsu split) on a natural picture of the
+  // wall: the sky and the ground are classes of their own, so the score shows
+  // regions decided against the truth, where the flat picture of the same
+  // flight has none.
+  const world::World w = wall_world();
+  FlightSettings s = settings_for();
+  s.render.style = world::RenderStyle::kNatural;
+  s.demo.time_limit_s = 1.5;  // over a hundred frames are enough to score
+  const WorldFlight f = fly_world(w, s);
+  EXPECT_TRUE(f.error.empty()) << f.error;
+  ASSERT_TRUE(f.regions.has_value());
+  EXPECT_EQ(f.regions->frames, f.run.frames_planned);
+  EXPECT_GT(f.regions->frames, 100u);
+  EXPECT_GT(f.regions->false_blocked + f.regions->missed, 0u);
 }
 
 TEST(ClosedLoopFlight, AnEmptyWorldIsFlownStraightWithoutReplanning) {
@@ -108,6 +133,7 @@ TEST(ClosedLoopFlight, GoesRoundAWallOverRtpOnLoopback) {
   EXPECT_TRUE(f.error.empty()) << f.error;
   EXPECT_GT(f.run.frames_planned, 0u);
   EXPECT_FALSE(f.run.lock_step);
+  EXPECT_FALSE(f.regions.has_value()) << "frames are matched to their truth in lock-step only";
   // Under TSan the instrumented encoder manages a few frames a second: too
   // few to see the wall in time, so only the clean run is checked there.
   if (!ingest::testing::kUnderTsan) {
@@ -146,6 +172,10 @@ TEST(DemoCli, JsonSummaryOfSeededWorldsHasTheRatesAndLatency) {
   }
   EXPECT_GT(j["latency_us"]["p99"].get<double>(), 0.0);
   EXPECT_EQ(j["seeds"][0].get<int>(), 3);
+  for (const char* key : {"frames", "true_blocked", "false_blocked", "missed", "precision", "recall"}) {
+    EXPECT_TRUE(j["regions"].contains(key)) << key;
+  }
+  EXPECT_GT(j["regions"]["frames"].get<int>(), 0);
 }
 
 }  // namespace

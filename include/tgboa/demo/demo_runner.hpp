@@ -10,10 +10,12 @@
 #include <atomic>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "tgboa/demo/demo_params.hpp"
 #include "tgboa/demo/flight_judge.hpp"
+#include "tgboa/demo/region_truth.hpp"
 #include "tgboa/ingest/rtp_sender_params.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/world/render_params.hpp"
@@ -42,6 +44,8 @@ struct FlightSettings {
 struct WorldFlight {
   FlightOutcome outcome;
   pipeline::RunResult run;
+  // The decided blocked regions against the camera's truth; direct transport only.
+  std::optional<RegionScore> regions;
   double time_limit_s = 0.0;
   std::string error;  // the source's or sender's failure, "" when fine
 };

@@ -25,6 +25,7 @@
 #include "tgboa/demo/camera_video.hpp"
 #include "tgboa/demo/demo_params.hpp"
 #include "tgboa/demo/flight_judge.hpp"
+#include "tgboa/demo/region_truth.hpp"
 #include "tgboa/ingest/rtp_sender_params.hpp"
 #include "tgboa/pipeline/frame_source.hpp"
 #include "tgboa/pipeline/vehicle_feedback.hpp"
@@ -39,14 +40,18 @@ namespace tgboa::demo {
 // Single-threaded (the rendering thread).
 class WorldView {
  public:
+  // truth, when given, receives every rendered frame's truth mask
+  // (region_truth.hpp), stamped with pts_ns(k).
   WorldView(const world::World& world, const plan::CameraParams& camera, int width_px, int height_px,
             const world::RenderParams& render, const DemoParams& demo, double time_limit_s, std::uint32_t seed,
-            CameraVideo* video, const std::atomic<bool>* interrupt = nullptr);
+            CameraVideo* video, const std::atomic<bool>* interrupt = nullptr, RegionTruth* truth = nullptr);
 
   // Frame k from pose v; false when the flight is over or interrupted
   // (SIGINT: *interrupt set); nothing is rendered then.
   bool observe(std::uint64_t k, const pipeline::VehicleSnapshot& v);
   [[nodiscard]] const cv::Mat& frame() const noexcept { return frame_; }
+  // The presentation time of frame k: k camera periods.
+  [[nodiscard]] std::int64_t pts_ns(std::uint64_t k) const noexcept { return static_cast<std::int64_t>(k) * period_ns_; }
   [[nodiscard]] const FlightJudge& judge() const noexcept { return judge_; }
   // Any thread: a short "goal 12.3 m  R7 flying" text for progress lines.
   [[nodiscard]] std::string progress() const;
@@ -57,6 +62,7 @@ class WorldView {
   FlightJudge judge_;
   CameraVideo* video_;
   const std::atomic<bool>* interrupt_;
+  RegionTruth* truth_;
   int video_every_;
   double video_max_s_;
   std::int64_t period_ns_;
@@ -71,8 +77,7 @@ class WorldView {
 
 class WorldFrameSource final : public pipeline::FrameSource {
  public:
-  WorldFrameSource(WorldView& view, pipeline::VehicleFeedback& feedback, double fps_hz)
-      : view_(view), feedback_(feedback), period_ns_(static_cast<std::int64_t>(1e9 / fps_hz)) {}
+  WorldFrameSource(WorldView& view, pipeline::VehicleFeedback& feedback) : view_(view), feedback_(feedback) {}
 
   pipeline::SourceEnd run(pipeline::FrameSink& sink) override;
   void stop() noexcept override { stop_.store(true, std::memory_order_relaxed); }
@@ -84,7 +89,6 @@ class WorldFrameSource final : public pipeline::FrameSource {
  private:
   WorldView& view_;
   pipeline::VehicleFeedback& feedback_;
-  std::int64_t period_ns_;
   std::atomic<bool> stop_{false};
   std::atomic<std::uint64_t> frames_{0};
 };

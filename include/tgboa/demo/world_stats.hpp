@@ -10,11 +10,13 @@
 
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "tgboa/core/latency_histogram.hpp"
 #include "tgboa/demo/flight_judge.hpp"
+#include "tgboa/demo/region_truth.hpp"
 
 namespace tgboa::demo {
 
@@ -30,8 +32,13 @@ struct WorldResult {
   std::uint64_t escapes = 0;
   double time_limit_s = 0.0;
   const core::LatencyHistogram* latency = nullptr;  // arrival -> plan; borrowed for the call only
+  std::optional<RegionScore> regions;  // blocked regions against the truth (direct transport)
   std::string error;                  // the flight's error, if any
 };
+
+// {"frames", "unscored_frames", "true_blocked", "false_blocked", "missed",
+//  "true_free", "precision", "recall"} (null where undefined).
+[[nodiscard]] nlohmann::json region_score_json(const RegionScore& s);
 
 // {"success", "reached", "collided", "timed_out", "diverged", "end",
 //  "time_to_goal_s" (null if never), "flight_time_s", "min_clearance_m"
@@ -69,14 +76,17 @@ class WorldStats {
   [[nodiscard]] double median_time_to_goal_s() const { return median(times_s_); }
   [[nodiscard]] double baseline_median_time_to_goal_s() const { return median(baseline_times_s_); }
   [[nodiscard]] const core::LatencyHistogram& latency() const noexcept { return latency_; }
+  // Summed over the worlds that were scored (direct transport); nullopt if none.
+  [[nodiscard]] const std::optional<RegionScore>& regions() const noexcept { return regions_; }
   // Seed of the last world added (the first before any).
   [[nodiscard]] std::uint32_t last_seed() const noexcept;
 
   // {"worlds", "seeds": [first, last], "transport", the four rates, the two
-  // medians, "latency_us"} (--json, worlds.json).
+  // medians, "latency_us", "regions" (region_score_json, when scored)}
+  // (--json, worlds.json).
   [[nodiscard]] nlohmann::json summary_json() const;
   // One row per world added: {"seed", "obstacles", "flight", "replans",
-  // "escapes", "latency_us", "baseline", "error"?} (worlds.json "flights").
+  // "escapes", "latency_us", "regions"?, "baseline", "error"?} (worlds.json "flights").
   [[nodiscard]] const nlohmann::json& flights_json() const noexcept { return flights_; }
   // The table the command prints.
   [[nodiscard]] std::string table_text() const;
@@ -92,6 +102,7 @@ class WorldStats {
   std::vector<double> times_s_;
   std::vector<double> baseline_times_s_;
   core::LatencyHistogram latency_;
+  std::optional<RegionScore> regions_;
   nlohmann::json flights_ = nlohmann::json::array();
 };
 
