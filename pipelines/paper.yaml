@@ -109,6 +109,7 @@ pipeline:
   max_height_px: 720
   control_rate_hz: 1000.0
   realtime_priority: 40       # SCHED_FIFO where permitted; 0 = normal scheduling
+  lock_step_stage_nice: 10    # fast replay: the decoder's threads first
   lock_memory: true
   stale_timeout_ms: 100.0
   replan_confirm_frames: 2

@@ -1,5 +1,8 @@
 #include "tgboa/pipeline/pipeline.hpp"
 
+#include <sys/resource.h>
+#include <unistd.h>
+
 #include <atomic>
 #include <exception>
 #include <memory>
@@ -302,8 +305,11 @@ class StageThreads {
     }
   }
   template <class Body>
-  void start(const char* stage, Body&& body) {
-    threads_.emplace_back([this, stage, b = std::forward<Body>(body)]() mutable { guarded(s_, stage, b); });
+  void start(const char* stage, Body&& body, int nice = 0) {
+    threads_.emplace_back([this, stage, nice, b = std::forward<Body>(body)]() mutable {
+      if (nice != 0) (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::gettid()), nice);
+      guarded(s_, stage, b);
+    });
   }
   void join() noexcept {
     for (std::thread& t : threads_) t.join();
@@ -362,6 +368,10 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
 
   {
     StageThreads threads(s);
+    // A lock-step file replay is as fast as the decoder lets it be: its
+    // threads come first when both want a core (the stages still get every
+    // core the decoder leaves, and backpressure waits for them).
+    const int nice = (config.lock_step && !source.live()) ? config.pipeline.lock_step_stage_nice : 0;
     threads.start("binarize", [&] {
       stage_loop(s, s.to_binarize, &s.to_label, [&](FrameSlot& slot, SlotIndex) {
         // The decision alone: the label stage thresholds the frame as it
@@ -370,21 +380,21 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
         slot.threshold = slot.decision.threshold;
         slot.t.binarized_ns = core::monotonic_ns();
       });
-    });
+    }, nice);
     threads.start("label", [&] {
       stage_loop(s, s.to_label, &s.to_correlate, [&](FrameSlot& slot, SlotIndex) {
         slot.components = slot.labeller.process(slot.gray.view(), slot.decision, polarity);
         slot.t.labelled_ns = core::monotonic_ns();
       });
-    });
+    }, nice);
     threads.start("correlate", [&] {
       GridCache cache(config.vision, config.plan, config.camera);
       stage_loop(s, s.to_correlate, &s.to_plan, [&](FrameSlot& slot, SlotIndex) {
         correlator.process(slot.components, cache.grid(slot.gray.width_px(), slot.gray.height_px()), slot.occupancy);
         slot.t.correlated_ns = core::monotonic_ns();
       });
-    });
-    threads.start("plan", [&] { plan_thread(s, *plan_producer); });
+    }, nice);
+    threads.start("plan", [&] { plan_thread(s, *plan_producer); }, nice);
     threads.start("vehicle", [&] {
       vehicle.fly(inbox, control_producer.get());
       // The plan stream ended (or the run stops): no more state will come.

@@ -3,6 +3,8 @@
 // equal to the known layout, lock-step replay deterministic, clean stop.
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -12,6 +14,7 @@
 #include "support/pipeline_config.hpp"
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
+#include "tgboa/pipeline/frame_observer.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 
@@ -164,6 +167,27 @@ TEST_F(PipelineTest, UnwritableOutputFailsBeforeStarting) {
   MemoryFrameSource source(layout_frames(), 10, 90.0, false);
   EXPECT_THROW((void)run_pipeline(c, source), std::runtime_error);
   EXPECT_EQ(source.stats().frames, 0u);
+}
+
+// The nice value of the thread it is called on: the plan thread, here.
+class PlanThreadNice final : public FrameObserver {
+ public:
+  void on_frame(const FrameRecord&) override { nice_ = ::getpriority(PRIO_PROCESS, static_cast<id_t>(::gettid())); }
+  int nice_ = -100;
+};
+
+TEST_F(PipelineTest, LockStepReplayLowersItsStagesBelowTheDecoderAndLiveDoesNot) {
+  for (const bool lock_step : {true, false}) {
+    PipelineConfig c = test_config(dir_, lock_step);
+    c.pipeline.lock_step_stage_nice = 7;
+    const int before = ::getpriority(PRIO_PROCESS, 0);
+    MemoryFrameSource source(layout_frames(), 20, lock_step ? 500.0 : 90.0, /*live=*/!lock_step);
+    PlanThreadNice observer;
+    const RunResult r = run_pipeline(c, PipelineParts{source, nullptr, {&observer}});
+    EXPECT_FALSE(r.error.has_value());
+    EXPECT_EQ(observer.nice_, lock_step ? before + 7 : before) << (lock_step ? "lock-step" : "live");
+    EXPECT_EQ(::getpriority(PRIO_PROCESS, 0), before) << "the caller's own thread is left as it was";
+  }
 }
 
 }  // namespace

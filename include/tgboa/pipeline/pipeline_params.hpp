@@ -35,6 +35,7 @@ struct PipelineParams {
   int max_height_px = 720;
   double control_rate_hz = 1000.0;
   int realtime_priority = 40;
+  int lock_step_stage_nice = 10;
   bool lock_memory = true;
   double stale_timeout_ms = 100.0;
   int replan_confirm_frames = 2;
@@ -62,6 +63,10 @@ struct PipelineParams {
     v.real("control_rate_hz", control_rate_hz, {50.0, 10000.0}, "Hz", "Controller and physics rate (paper model: 1 kHz)");
     v.integer("realtime_priority", realtime_priority, {0, 99}, "",
               "SCHED_FIFO priority of the control thread where permitted; 0 keeps normal scheduling");
+    v.integer("lock_step_stage_nice", lock_step_stage_nice, {0, 19}, "",
+              "Lock-step runs from a file or a simulated world (tgboa replay --fast, tgboa demo): nice value of the "
+              "binarize, label, correlate and plan threads, so the decoder's threads run first when both want a "
+              "core; 0 keeps normal scheduling");
     v.flag("lock_memory", lock_memory, "mlockall(MCL_CURRENT | MCL_FUTURE) where permitted, so the loop never page-faults");
     v.real("stale_timeout_ms", stale_timeout_ms, {1.0, 60000.0}, "ms",
            "Live: no plan for this long -> the controller holds position and the state is reported stale");
