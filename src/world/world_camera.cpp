@@ -299,7 +299,8 @@ void WorldCamera::render_as(const World& world, const CameraPose& pose, CameraMo
   if (params_.style == RenderStyle::kNatural) {
     // The background needs a place to look from; a non-finite pose shows the
     // sky and ground of a level camera at the origin's height of 1 m.
-    const CameraPose safe = finite ? pose : CameraPose{Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero(), {}};
+    const CameraPose safe =
+        finite ? pose : CameraPose{Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
     draw_background(safe.p_world_m, camera_axes(safe, mount));
     draw_obstacles(world, pose, mount, nullptr);
     expose(safe, mount, frame_index, out_gray);
