@@ -349,9 +349,7 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
   for (SlotIndex i = 0; i < s.pool.size(); ++i) s.free_slots.push(i, s.keep_waiting());
   PlanInbox inbox(s.mailbox, s.abort);
 
-  vision::Binarizer binarizer(config.vision);
-  // Read by the label stage; fixed at construction, so no hand-over needed.
-  const vision::Polarity polarity = binarizer.polarity();
+  vision::Binarizer binarizer(config.vision, config.camera.cy_px);
   vision::RegionCorrelator correlator(config.vision);
   correlator.reserve(config.pipeline.max_width_px, config.pipeline.max_height_px);
 
@@ -383,7 +381,7 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
     }, nice);
     threads.start("label", [&] {
       stage_loop(s, s.to_label, &s.to_correlate, [&](FrameSlot& slot, SlotIndex) {
-        slot.components = slot.labeller.process(slot.gray.view(), slot.decision, polarity);
+        slot.components = slot.labeller.process(slot.gray.view(), slot.decision);
         slot.t.labelled_ns = core::monotonic_ns();
       });
     }, nice);

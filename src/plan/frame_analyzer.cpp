@@ -15,7 +15,7 @@ FrameAnalyzer::FrameAnalyzer(const vision::VisionParams& vision, const CameraPar
     : vision_params_(vision),
       camera_params_(camera),
       plan_params_(plan),
-      binarizer_(vision),
+      binarizer_(vision, camera.cy_px),
       correlator_(vision) {}
 
 void FrameAnalyzer::prepare(int width_px, int height_px) {
@@ -39,8 +39,9 @@ const FrameAnalysis& FrameAnalyzer::analyze(const core::GrayView& gray, int forc
   // frame itself while it extracts runs (no mask is written).
   const vision::BinarizeDecision decision = binarizer_.decide(gray);
   result_.threshold = decision.threshold;
+  result_.decision = decision;
   const auto t1 = Clock::now();
-  result_.components = labeller_.process(gray, decision, binarizer_.polarity());
+  result_.components = labeller_.process(gray, decision);
   const auto t2 = Clock::now();
   correlator_.process(result_.components, *grid_, result_.occupancy);
   const auto t3 = Clock::now();

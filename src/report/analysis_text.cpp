@@ -21,8 +21,20 @@ void print_analysis(std::ostream& out, const std::string& image_path, int width_
                     const plan::FrameAnalyzer& analyzer, const plan::FrameAnalysis& a,
                     const vision::VisionParams& vision_params) {
   out << fmt::format("image: {} ({}x{})\n", image_path, width_px, height_px);
-  out << fmt::format("threshold: {} (Otsu, {} objects)\n", a.threshold,
-                     vision_params.polarity == vision::Polarity::kBright ? "bright" : "dark");
+  const auto polarity = [](bool dark) { return dark ? "dark" : "bright"; };
+  const auto fill = [](vision::BinarizeDecision::Fill f) {
+    return f == vision::BinarizeDecision::Fill::kEmpty  ? ", below the contrast floor: none"
+           : f == vision::BinarizeDecision::Fill::kFull ? ", below the contrast floor: all"
+                                                        : "";
+  };
+  const vision::BinarizeDecision& d = a.decision;
+  if (d.split_row_px == vision::BinarizeDecision::kNoSplit) {
+    out << fmt::format("threshold: {} (Otsu, {} objects)\n", a.threshold, polarity(d.dark));
+  } else {
+    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above row {}; ground {} (Otsu, {} objects{})\n",
+                       d.threshold, polarity(d.dark), fill(d.fill), d.split_row_px, d.ground.threshold,
+                       polarity(d.ground.dark), fill(d.ground.fill));
+  }
   const auto& objects = a.components.objects;
   out << fmt::format("objects: {}", a.occupancy.kept_objects);
   if (static_cast<int>(objects.size()) > a.occupancy.kept_objects) {

@@ -56,10 +56,10 @@ void ComponentLabeller::begin_frame(int width_px, int height_px) noexcept {
   runs_count_ = 0;
 }
 
-void ComponentLabeller::collect_runs(const core::GrayView& image, std::uint8_t t, bool dark) noexcept {
+void ComponentLabeller::collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept {
   const auto row_max = static_cast<std::size_t>((image.width_px + 1) / 2);
-  detail::RunSink sink{runs_.data(), runs_.size(), 0, row_offsets_.data()};
-  int y = 0;
+  detail::RunSink sink{runs_.data(), runs_.size(), runs_count_, row_offsets_.data()};
+  int y = y_begin;
   // The kernel stops before a row that might not fit; grow (rarely: noise)
   // and resume there.
   while ((y = detail::extract_runs(image, t, dark, y, sink)) < image.height_px) {
@@ -73,36 +73,52 @@ void ComponentLabeller::collect_runs(const core::GrayView& image, std::uint8_t t
 
 ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
   begin_frame(mask.width_px, mask.height_px);
-  collect_runs(mask, 0, false);  // non-zero is p > 0
+  collect_runs(mask, 0, false, 0);  // non-zero is p > 0
   return finish();
 }
 
 ComponentSet ComponentLabeller::process(const core::GrayView& gray, const BinarizeDecision& decision,
                                         Polarity polarity) noexcept {
-  begin_frame(gray.width_px, gray.height_px);
-  switch (decision.fill) {
+  BinarizeDecision d = decision;
+  d.dark = polarity == Polarity::kDark;
+  return process(gray, d);
+}
+
+void ComponentLabeller::collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band, int y_begin,
+                                     int y_end) noexcept {
+  switch (band.fill) {
     case BinarizeDecision::Fill::kThreshold:
-      collect_runs(gray, static_cast<std::uint8_t>(std::clamp(decision.threshold, 0, 255)),
-                   polarity == Polarity::kDark);
+      collect_runs(core::GrayView{gray.data, gray.width_px, y_end, gray.stride_bytes},
+                   static_cast<std::uint8_t>(std::clamp(band.threshold, 0, 255)), band.dark, y_begin);
       break;
     case BinarizeDecision::Fill::kEmpty:
-      std::fill(row_offsets_.begin(), row_offsets_.end(), 0);
+      for (int y = y_begin; y < y_end; ++y) row_offsets_[static_cast<std::size_t>(y)] = runs_count_;
       break;
     case BinarizeDecision::Fill::kFull: {
-      const bool any = gray.width_px > 0;
-      const auto rows = static_cast<std::size_t>(std::max(gray.height_px, 0));
-      if (any && runs_.size() < rows) {
+      if (gray.width_px <= 0) {
+        for (int y = y_begin; y < y_end; ++y) row_offsets_[static_cast<std::size_t>(y)] = runs_count_;
+        break;
+      }
+      const auto needed = static_cast<std::size_t>(runs_count_) + static_cast<std::size_t>(y_end - y_begin);
+      if (runs_.size() < needed) {
         ++growths_;
-        grow_runs(rows);
+        grow_runs(needed);
       }
-      for (int y = 0; y < gray.height_px; ++y) {
-        row_offsets_[static_cast<std::size_t>(y)] = any ? y : 0;
-        if (any) runs_[static_cast<std::size_t>(y)] = Run{y, 0, gray.width_px, 0};
+      for (int y = y_begin; y < y_end; ++y) {
+        row_offsets_[static_cast<std::size_t>(y)] = runs_count_;
+        runs_[static_cast<std::size_t>(runs_count_++)] = Run{y, 0, gray.width_px, 0};
       }
-      runs_count_ = any ? gray.height_px : 0;
       break;
     }
   }
+}
+
+ComponentSet ComponentLabeller::process(const core::GrayView& gray, const BinarizeDecision& decision) noexcept {
+  begin_frame(gray.width_px, gray.height_px);
+  const int height = std::max(gray.height_px, 0);
+  const int split = std::clamp(decision.split_row_px, 0, height);
+  collect_band(gray, decision.sky(), 0, split);
+  collect_band(gray, decision.ground, split, height);
   return finish();
 }
 

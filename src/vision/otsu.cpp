@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <cstring>
 
 #include "simd_rows.hpp"
@@ -67,38 +68,95 @@ int otsu_threshold(const core::GrayView& gray) noexcept {
   return otsu_threshold(h);
 }
 
-BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept {
-  compute_histogram(gray, histogram_);
-  const int threshold = otsu_threshold(histogram_);
-  low_contrast_ = false;
+BinarizeDecision::Band Binarizer::decide_band(const Histogram& h, Polarity polarity) noexcept {
+  BinarizeDecision::Band band;
+  band.threshold = otsu_threshold(h);
+  double above = 0.0;
+  double count = 0.0;
+  for (std::size_t i = 0; i < h.size(); ++i) {
+    count += static_cast<double>(h[i]);
+    if (static_cast<int>(i) > band.threshold) above += static_cast<double>(h[i]);
+  }
+  // Minority: the smaller class is the object; a tie keeps the paper's bright.
+  band.dark = polarity == Polarity::kDark || (polarity == Polarity::kMinority && 2.0 * above > count);
   if (min_contrast_levels_ > 0) {
-    const ClassMeans m = class_means(histogram_, threshold);
+    const ClassMeans m = class_means(h, band.threshold);
     if (m.above - m.below < min_contrast_levels_) {
       low_contrast_ = true;
       double weighted = 0.0;
-      double count = 0.0;
-      for (std::size_t i = 0; i < histogram_.size(); ++i) {
-        weighted += static_cast<double>(i) * static_cast<double>(histogram_[i]);
-        count += static_cast<double>(histogram_[i]);
-      }
+      for (std::size_t i = 0; i < h.size(); ++i) weighted += static_cast<double>(i) * static_cast<double>(h[i]);
       const double mean = count > 0.0 ? weighted / count : 0.0;
-      const bool filled = uniform_object_level_ <= 255 &&
-                          (polarity_ == Polarity::kBright ? mean >= uniform_object_level_
-                                                          : mean <= 255.0 - uniform_object_level_);
-      return BinarizeDecision{threshold, filled ? BinarizeDecision::Fill::kFull : BinarizeDecision::Fill::kEmpty};
+      // A uniform band has no minority: it is never taken for one obstacle.
+      const bool filled = uniform_object_level_ <= 255 && polarity != Polarity::kMinority &&
+                          (polarity == Polarity::kBright ? mean >= uniform_object_level_
+                                                         : mean <= 255.0 - uniform_object_level_);
+      band.fill = filled ? BinarizeDecision::Fill::kFull : BinarizeDecision::Fill::kEmpty;
     }
   }
-  return BinarizeDecision{threshold, BinarizeDecision::Fill::kThreshold};
+  return band;
 }
+
+int Binarizer::split_row_px(int height_px) const noexcept {
+  if (horizon_ == Horizon::kNone) return BinarizeDecision::kNoSplit;
+  const double cy = std::isnan(horizon_cy_px_) ? height_px / 2.0 : horizon_cy_px_;
+  // Row v shows the sky when its centre v + 0.5 lies above cy.
+  const double row = std::ceil(cy - 0.5);
+  return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(std::max(height_px, 0))));
+}
+
+BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept {
+  low_contrast_ = false;
+  BinarizeDecision d;
+  const int split = split_row_px(gray.height_px);
+  if (split == BinarizeDecision::kNoSplit) {
+    compute_histogram(gray, histogram_);
+    const BinarizeDecision::Band b = decide_band(histogram_, polarity_);
+    d.threshold = b.threshold;
+    d.fill = b.fill;
+    d.dark = b.dark;
+    return d;
+  }
+  // Each band's histogram on its own rows; an empty band decides "no
+  // objects" and is never looked at (its rows do not exist).
+  const core::GrayView sky{gray.data, gray.width_px, split, gray.stride_bytes};
+  const core::GrayView ground{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes};
+  compute_histogram(sky, histogram_);
+  compute_histogram(ground, ground_histogram_);
+  const BinarizeDecision::Band s = decide_band(histogram_, sky_polarity_);
+  d.threshold = s.threshold;
+  d.fill = s.fill;
+  d.dark = s.dark;
+  d.split_row_px = split;
+  d.ground = decide_band(ground_histogram_, ground_polarity_);
+  for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
+  return d;
+}
+
+namespace {
+void write_band(const core::GrayView& gray, const BinarizeDecision::Band& band, std::uint8_t* dst,
+                std::size_t dst_stride) noexcept {
+  if (gray.height_px <= 0) return;
+  if (band.fill != BinarizeDecision::Fill::kThreshold) {
+    const std::uint8_t v = band.fill == BinarizeDecision::Fill::kFull ? 0xFF : 0x00;
+    for (int y = 0; y < gray.height_px; ++y) {
+      std::memset(dst + static_cast<std::size_t>(y) * dst_stride, v, static_cast<std::size_t>(gray.width_px));
+    }
+    return;
+  }
+  detail::threshold_rows(gray, static_cast<std::uint8_t>(std::clamp(band.threshold, 0, 255)), band.dark, dst,
+                         dst_stride);
+}
+}  // namespace
 
 int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept {
   const BinarizeDecision d = decide(gray);
   mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
-  if (d.fill != BinarizeDecision::Fill::kThreshold) {
-    std::memset(mask.data(), d.fill == BinarizeDecision::Fill::kFull ? 0xFF : 0x00, gray.pixel_count());
-  } else {
-    detail::threshold_rows(gray, static_cast<std::uint8_t>(d.threshold), polarity_ == Polarity::kDark, mask.data(),
-                           static_cast<std::size_t>(gray.width_px));
+  const auto stride = static_cast<std::size_t>(gray.width_px);
+  const int split = std::min(d.split_row_px, gray.height_px);
+  write_band(core::GrayView{gray.data, gray.width_px, split, gray.stride_bytes}, d.sky(), mask.data(), stride);
+  if (split < gray.height_px) {
+    write_band(core::GrayView{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes}, d.ground,
+               mask.data() + static_cast<std::size_t>(split) * stride, stride);
   }
   return d.threshold;
 }

@@ -25,6 +25,13 @@
 namespace tgboa::vision {
 namespace {
 
+BinarizeDecision decision_of(int threshold, BinarizeDecision::Fill fill) {
+  BinarizeDecision d;
+  d.threshold = threshold;
+  d.fill = fill;
+  return d;
+}
+
 // A ComponentSet's contents, copied out of the labeller's buffers.
 struct Labelled {
   std::vector<Run> runs;
@@ -172,7 +179,7 @@ TEST(FusedLabel, EdgeWidthsStridesAndRowEnds) {
           ComponentLabeller ref(w, h);
           const Labelled expected = copy(ref.process(gray_view_of(mask)));
           ComponentLabeller fused(w, h);
-          const ComponentSet got = fused.process(gray_view_of(gray), BinarizeDecision{t, BinarizeDecision::Fill::kThreshold}, pol);
+          const ComponentSet got = fused.process(gray_view_of(gray), decision_of(t, BinarizeDecision::Fill::kThreshold), pol);
           expect_identical(copy(got), expected, what + " T " + std::to_string(t));
           tgboa::testing::expect_set_same_as_opencv(mask, got, what + " T " + std::to_string(t));
         }
@@ -195,9 +202,9 @@ TEST(FusedLabel, EmptyAndFullDecisionsEqualTheirMasks) {
     for (const Polarity pol : {Polarity::kBright, Polarity::kDark}) {
       // The threshold does not matter for kEmpty / kFull.
       for (const int t : {0, 255}) {
-        expect_identical(copy(labeller.process(gray_view_of(gray), BinarizeDecision{t, BinarizeDecision::Fill::kEmpty}, pol)),
+        expect_identical(copy(labeller.process(gray_view_of(gray), decision_of(t, BinarizeDecision::Fill::kEmpty), pol)),
                          empty, "empty w " + std::to_string(w));
-        expect_identical(copy(labeller.process(gray_view_of(gray), BinarizeDecision{t, BinarizeDecision::Fill::kFull}, pol)),
+        expect_identical(copy(labeller.process(gray_view_of(gray), decision_of(t, BinarizeDecision::Fill::kFull), pol)),
                          full, "full w " + std::to_string(w));
       }
     }

@@ -30,7 +30,8 @@ struct StageTimesUs {
 };
 
 struct FrameAnalysis {
-  int threshold = 0;
+  int threshold = 0;                   // Otsu's (the sky band's with a horizon)
+  vision::BinarizeDecision decision;   // polarity and, with a horizon, the ground band's split
   vision::ComponentSet components;  // views into the analyzer's buffers
   vision::Occupancy occupancy;
   Plan plan;

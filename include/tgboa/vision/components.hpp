@@ -18,7 +18,7 @@
 // becomes one bit per pixel, and run boundaries are the bits that change,
 // found with bit scans, so 64 background or 64 object pixels in a row cost
 // one test. The same code labels a mask (non-zero = object) or the gray frame
-// itself against a Binarizer's decision (process(gray, decision, polarity)),
+// itself against a Binarizer's decision (process(gray, decision)),
 // which skips writing and re-reading the mask; both give the same runs,
 // labels and statistics as labelling Binarizer::process()'s mask.
 
@@ -82,9 +82,11 @@ class ComponentLabeller {
   ComponentSet process(const core::GrayView& mask) noexcept;
 
   // Labels the gray frame as thresholded by decision (Binarizer::decide() on
-  // the same frame), without a mask: the result equals process() of the mask
-  // Binarizer::process() would write with this polarity. kEmpty gives no
+  // the same frame), band by band, without a mask: the result equals
+  // process() of the mask Binarizer::process() would write. kEmpty gives no
   // runs, kFull one run per row. Allocates as process(mask) does.
+  ComponentSet process(const core::GrayView& gray, const BinarizeDecision& decision) noexcept;
+  // The same with the decision's polarity replaced by this one (bright or dark).
   ComponentSet process(const core::GrayView& gray, const BinarizeDecision& decision, Polarity polarity) noexcept;
 
   // How often process() had to grow its buffers.
@@ -95,8 +97,11 @@ class ComponentLabeller {
 
  private:
   void begin_frame(int width_px, int height_px) noexcept;
-  // Runs of image where p > t (dark: p <= t), grown as needed.
-  void collect_runs(const core::GrayView& image, std::uint8_t t, bool dark) noexcept;
+  // Runs of image rows y_begin.. where p > t (dark: p <= t), appended to
+  // those collected so far, grown as needed.
+  void collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept;
+  // Rows [y_begin, y_end) of gray as one band of a decision.
+  void collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band, int y_begin, int y_end) noexcept;
   // Merges the collected runs and computes their statistics.
   ComponentSet finish() noexcept;
   std::int32_t find_root(std::int32_t i) noexcept;

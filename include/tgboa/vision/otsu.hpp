@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 
 #include "tgboa/core/gray_view.hpp"
 #include "tgboa/core/image_buffer.hpp"
@@ -35,11 +36,27 @@ struct ClassMeans {
 // What the binarize stage decided for a frame, without the mask: threshold
 // it at `threshold` (bright objects p > T, dark p <= T), or, below the
 // contrast floor, no objects (kEmpty) or one filling the view (kFull).
-// `threshold` is Otsu's in every case, as process() returns it.
+// `threshold` is Otsu's in every case, as process() returns it. `dark` is
+// the polarity the decision resolved (kMinority picks per frame).
+//
+// With a horizon (VisionParams::horizon = level) the fields above decide the
+// rows above split_row_px (the sky band) and `ground` the rows from it down;
+// without one split_row_px is kNoSplit and `ground` is unused.
 struct BinarizeDecision {
   enum class Fill { kThreshold, kEmpty, kFull };
+  static constexpr int kNoSplit = 1 << 30;
+  struct Band {
+    int threshold = 0;
+    Fill fill = Fill::kThreshold;
+    bool dark = false;
+  };
   int threshold = 0;
   Fill fill = Fill::kThreshold;
+  bool dark = false;
+  int split_row_px = kNoSplit;
+  Band ground;
+
+  [[nodiscard]] Band sky() const noexcept { return Band{threshold, fill, dark}; }
 };
 
 // The binarize stage's algorithm. Not thread-safe: one instance per stage
@@ -50,39 +67,63 @@ class Binarizer {
   explicit Binarizer(Polarity polarity = Polarity::kBright, int min_contrast_levels = 0,
                      int uniform_object_level = 256) noexcept
       : polarity_(polarity), min_contrast_levels_(min_contrast_levels), uniform_object_level_(uniform_object_level) {}
-  explicit Binarizer(const VisionParams& params) noexcept
-      : Binarizer(params.polarity, params.min_contrast_levels, params.uniform_object_level) {}
+  // horizon_cy_px: the camera's principal row (plan::CameraParams::cy_px),
+  // where a level camera sees the horizon; NaN is the image centre H/2, as
+  // the camera model's "auto". Used only with params.horizon = level.
+  explicit Binarizer(const VisionParams& params, double horizon_cy_px = std::numeric_limits<double>::quiet_NaN()) noexcept
+      : Binarizer(params.polarity, params.min_contrast_levels, params.uniform_object_level) {
+    horizon_ = params.horizon;
+    sky_polarity_ = params.sky_polarity;
+    ground_polarity_ = params.ground_polarity;
+    horizon_cy_px_ = horizon_cy_px;
+  }
 
   // Thresholds gray into mask (255 = object, 0 = background) and returns the
-  // Otsu threshold. Bright objects are pixels > T (cv::THRESH_BINARY), dark
-  // objects pixels <= T (THRESH_BINARY_INV). mask must already fit the frame
+  // Otsu threshold (of the sky band with a horizon). Bright objects are
+  // pixels > T (cv::THRESH_BINARY), dark objects pixels <= T
+  // (THRESH_BINARY_INV). mask must already fit the frame
   // (ImageBuffer::reserve), so this does not allocate. With a contrast
-  // floor, a frame whose class means differ by less than it gets an empty
-  // mask (no objects) and the threshold is still returned -- unless its mean
-  // is on the object side of uniform_object_level (bright: >= it, dark:
-  // <= 255 - it): then one obstacle fills the view and the mask is full.
-  // process() is decide() followed by writing the decision's mask (SIMD).
+  // floor, a frame (band) whose class means differ by less than it gets an
+  // empty mask (no objects) and the threshold is still returned -- unless
+  // its mean is on the object side of uniform_object_level (bright: >= it,
+  // dark: <= 255 - it; minority: never): then one obstacle fills the view
+  // (band) and the mask is full. process() is decide() followed by writing
+  // the decision's mask (SIMD).
   int process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept;
 
   // The histogram, Otsu and the contrast rule of process(), without the mask:
-  // for ComponentLabeller::process(gray, decision, polarity()), which labels
-  // the frame directly. Updates last_low_contrast() and histogram(). Does
-  // not allocate.
+  // for ComponentLabeller::process(gray, decision), which labels the frame
+  // directly. Updates last_low_contrast() and histogram(). Does not allocate.
   [[nodiscard]] BinarizeDecision decide(const core::GrayView& gray) noexcept;
 
+  // The configured polarity of a frame without a horizon (kMinority: the
+  // decision says which class it picked).
   [[nodiscard]] Polarity polarity() const noexcept { return polarity_; }
 
-  // Whether the last frame fell below the contrast floor.
+  // The row where the ground band begins in a frame this tall: the horizon
+  // of a level camera, clamped to [0, height]; kNoSplit without a horizon.
+  [[nodiscard]] int split_row_px(int height_px) const noexcept;
+
+  // Whether the last frame (any band of it) fell below the contrast floor.
   [[nodiscard]] bool last_low_contrast() const noexcept { return low_contrast_; }
 
+  // The histogram of the last frame (both bands).
   [[nodiscard]] const Histogram& histogram() const noexcept { return histogram_; }
 
  private:
+  // Otsu, polarity and the contrast rule for the pixels counted in h.
+  BinarizeDecision::Band decide_band(const Histogram& h, Polarity polarity) noexcept;
+
   Polarity polarity_;
   int min_contrast_levels_;
   int uniform_object_level_;
+  Horizon horizon_ = Horizon::kNone;
+  Polarity sky_polarity_ = Polarity::kDark;
+  Polarity ground_polarity_ = Polarity::kMinority;
+  double horizon_cy_px_ = std::numeric_limits<double>::quiet_NaN();
   bool low_contrast_ = false;
   Histogram histogram_{};
+  Histogram ground_histogram_{};
 };
 
 }  // namespace tgboa::vision

@@ -8,12 +8,27 @@
 
 namespace tgboa::vision {
 
-// Which Otsu class is "object". The paper's objects are white in the binary image.
-enum class Polarity { kBright, kDark };
+// Which Otsu class is "object". The paper's objects are white in the binary
+// image. kMinority decides per frame (per band with a horizon): the class
+// with fewer pixels, since the background fills most of a view.
+enum class Polarity { kBright, kDark, kMinority };
 
-inline constexpr std::array<core::Choice<Polarity>, 2> kPolarityChoices{{
+inline constexpr std::array<core::Choice<Polarity>, 3> kPolarityChoices{{
     {"bright", Polarity::kBright},
     {"dark", Polarity::kDark},
+    {"minority", Polarity::kMinority},
+}};
+
+// Whether the frame is thresholded as one image (the paper) or as two bands
+// split at the horizon row of a level camera (the camera's cy): sky above,
+// ground below, each with its own Otsu split and polarity. Their grey levels
+// are two different populations, and one global split mostly separates them
+// from each other rather than obstacles from either.
+enum class Horizon { kNone, kLevel };
+
+inline constexpr std::array<core::Choice<Horizon>, 2> kHorizonChoices{{
+    {"none", Horizon::kNone},
+    {"level", Horizon::kLevel},
 }};
 
 // The grid is limited so that per-frame region data fits fixed-size arrays
@@ -30,6 +45,9 @@ struct VisionParams {
   int overlap_tolerance_px = 0;
   int min_contrast_levels = 0;
   int uniform_object_level = 256;
+  Horizon horizon = Horizon::kNone;
+  Polarity sky_polarity = Polarity::kDark;
+  Polarity ground_polarity = Polarity::kMinority;
 
   template <class V>
   void visit(V& v) {
@@ -50,6 +68,15 @@ struct VisionParams {
     v.integer("uniform_object_level", uniform_object_level, {0, 256}, "grey level",
               "A frame below the contrast floor whose mean is at least this (dark polarity: at most 255 minus "
               "this) is one obstacle filling the view: all blocked, not empty. 256 disables");
+    v.choice("horizon", horizon, kHorizonChoices,
+             "none: one Otsu split of the whole frame (paper); level: the rows above the camera's cy (sky) and "
+             "those from it down (ground) are split apart, each with its own polarity and contrast floor");
+    v.choice("sky_polarity", sky_polarity, kPolarityChoices,
+             "With horizon: level, which Otsu class of the sky band is an object (dark: the sky is the brightest "
+             "thing in a daylight view)");
+    v.choice("ground_polarity", ground_polarity, kPolarityChoices,
+             "With horizon: level, which Otsu class of the ground band is an object (minority: obstacles there are "
+             "darker or brighter than the ground)");
   }
   void validate() const {}
 };

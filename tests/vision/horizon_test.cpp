@@ -1,0 +1,221 @@
+// The horizon split (VisionParams::horizon = level) and per-frame polarity
+// (kMinority) against OpenCV: each band of the frame thresholded on its own
+// by cv::threshold(THRESH_OTSU), the polarity and the contrast floor decided
+// from OpenCV's own class statistics, the labelling checked against
+// connectedComponentsWithStats of that mask. The fused path (decide, then
+// label the gray frame) must equal it pixel for pixel and object for object.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "tgboa/core/image_buffer.hpp"
+#include "tgboa/vision/components.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
+#include "tgboa/vision/otsu.hpp"
+#include "vision/opencv_components.hpp"
+
+namespace tgboa::vision {
+namespace {
+
+// A level camera's view, drawn with OpenCV: a sky gradient with bright
+// clouds above `horizon`, a blurred noise texture below, and obstacles of
+// both polarities, one straddling the horizon.
+cv::Mat natural_like(int width, int height, int horizon, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat g(height, width, CV_8UC1);
+  for (int y = 0; y < horizon; ++y) {
+    const double f = horizon > 1 ? static_cast<double>(y) / (horizon - 1) : 1.0;
+    g.row(y).setTo(cv::Scalar(150 + 65 * f));
+  }
+  for (int c = 0; c < 4; ++c) {
+    cv::ellipse(g, cv::Point(rng.uniform(0, width), rng.uniform(0, std::max(horizon, 1))),
+                cv::Size(rng.uniform(20, 90), rng.uniform(5, 15)), 0, 0, 360, cv::Scalar(235), cv::FILLED);
+  }
+  if (horizon < height) {
+    cv::Mat ground(height - horizon, width, CV_8UC1);
+    rng.fill(ground, cv::RNG::UNIFORM, 70, 170);
+    cv::GaussianBlur(ground, ground, cv::Size(0, 0), 3.0);
+    ground.copyTo(g.rowRange(horizon, height));
+  }
+  const auto box = [&](int level) {
+    const int w = rng.uniform(width / 20, width / 5);
+    const int h = rng.uniform(height / 10, height / 2);
+    cv::rectangle(g, cv::Rect(rng.uniform(0, width - w), rng.uniform(0, height - h), w, h), cv::Scalar(level),
+                  cv::FILLED);
+  };
+  box(rng.uniform(30, 80));    // darker than everything
+  box(rng.uniform(200, 250));  // brighter than the ground
+  const int x = rng.uniform(0, width - 12);
+  cv::rectangle(g, cv::Rect(x, std::max(horizon - height / 4, 0), 12, height / 2), cv::Scalar(60), cv::FILLED);
+  cv::Mat noise(g.size(), CV_16SC1);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 3);
+  cv::Mat g16;
+  g.convertTo(g16, CV_16SC1);
+  cv::add(g16, noise, g16);
+  g16.convertTo(g, CV_8UC1);  // saturating
+  return g;
+}
+
+// One band as OpenCV decides it: Otsu's split, the object class by the
+// polarity (minority: the class with fewer pixels, bright on a tie), the
+// contrast floor (class means closer than min_contrast: no object, or all
+// object when the band's mean is on the object side of uniform_level).
+cv::Mat opencv_band(const cv::Mat& band, Polarity polarity, int min_contrast, int uniform_level) {
+  cv::Mat bright;
+  const double t = cv::threshold(band, bright, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
+  (void)t;
+  const int above = cv::countNonZero(bright);
+  const bool dark = polarity == Polarity::kDark ||
+                    (polarity == Polarity::kMinority && 2 * static_cast<std::int64_t>(above) >
+                                                            static_cast<std::int64_t>(band.total()));
+  cv::Mat out = dark ? 255 - bright : bright;
+  if (min_contrast > 0) {
+    const cv::Mat below_mask = bright == 0;
+    const double mean_below = cv::countNonZero(below_mask) > 0 ? cv::mean(band, below_mask)[0] : -1.0;
+    const double mean_above = above > 0 ? cv::mean(band, bright)[0] : -1.0;
+    const double lo = mean_below < 0 ? mean_above : mean_below;
+    const double hi = mean_above < 0 ? lo : mean_above;
+    if (hi - lo < min_contrast) {
+      const double mean = cv::mean(band)[0];
+      const bool filled = uniform_level <= 255 && polarity != Polarity::kMinority &&
+                          (polarity == Polarity::kBright ? mean >= uniform_level : mean <= 255.0 - uniform_level);
+      out.setTo(filled ? 255 : 0);
+    }
+  }
+  return out;
+}
+
+int split_of(double cy, int height) {
+  if (std::isnan(cy)) cy = height / 2.0;
+  return std::clamp(static_cast<int>(std::ceil(cy - 0.5)), 0, height);
+}
+
+cv::Mat opencv_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
+  if (p.horizon == Horizon::kNone) {
+    return opencv_band(gray, p.polarity, p.min_contrast_levels, p.uniform_object_level);
+  }
+  const int split = split_of(cy, gray.rows);
+  cv::Mat mask(gray.size(), CV_8UC1, cv::Scalar(0));
+  if (split > 0) {
+    opencv_band(gray.rowRange(0, split), p.sky_polarity, p.min_contrast_levels, p.uniform_object_level)
+        .copyTo(mask.rowRange(0, split));
+  }
+  if (split < gray.rows) {
+    opencv_band(gray.rowRange(split, gray.rows), p.ground_polarity, p.min_contrast_levels, p.uniform_object_level)
+        .copyTo(mask.rowRange(split, gray.rows));
+  }
+  return mask;
+}
+
+cv::Mat our_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
+  Binarizer b(p, cy);
+  core::ImageBuffer mask(gray.cols, gray.rows);
+  b.process(gray_view_of(gray), mask);
+  return cv::Mat(gray.rows, gray.cols, CV_8UC1, mask.data()).clone();
+}
+
+void expect_same(const cv::Mat& gray, const VisionParams& p, double cy, const std::string& what) {
+  const cv::Mat expected = opencv_mask(gray, p, cy);
+  const cv::Mat got = our_mask(gray, p, cy);
+  ASSERT_EQ(cv::countNonZero(expected != got), 0) << what;
+  // The fused path labels the gray frame against the decision.
+  Binarizer b(p, cy);
+  const BinarizeDecision d = b.decide(gray_view_of(gray));
+  ComponentLabeller labeller(gray.cols, gray.rows);
+  const ComponentSet fused = labeller.process(gray_view_of(gray), d);
+  testing::expect_set_same_as_opencv(expected, fused, what);
+}
+
+VisionParams level_params() {
+  VisionParams p;
+  p.horizon = Horizon::kLevel;
+  p.sky_polarity = Polarity::kDark;
+  p.ground_polarity = Polarity::kMinority;
+  return p;
+}
+
+TEST(Horizon, EachBandSplitsAsOpenCvSplitsItAlone) {
+  for (std::uint64_t seed = 1; seed <= 24; ++seed) {
+    for (const int floor : {0, 30}) {
+      VisionParams p = level_params();
+      p.min_contrast_levels = floor;
+      expect_same(natural_like(640, 480, 240, seed), p, std::nan(""), "seed " + std::to_string(seed) +
+                                                                        " floor " + std::to_string(floor));
+    }
+  }
+}
+
+TEST(Horizon, EveryPolarityPairOnEitherBand) {
+  const cv::Mat g = natural_like(320, 240, 120, 7);
+  for (const Polarity sky : {Polarity::kBright, Polarity::kDark, Polarity::kMinority}) {
+    for (const Polarity ground : {Polarity::kBright, Polarity::kDark, Polarity::kMinority}) {
+      VisionParams p = level_params();
+      p.sky_polarity = sky;
+      p.ground_polarity = ground;
+      expect_same(g, p, std::nan(""), "polarities " + std::to_string(static_cast<int>(sky)) + "/" +
+                                          std::to_string(static_cast<int>(ground)));
+    }
+  }
+}
+
+TEST(Horizon, TheSplitRowFollowsTheCameraCentreRowAndIsClamped) {
+  VisionParams p = level_params();
+  const Binarizer centre(p);
+  EXPECT_EQ(centre.split_row_px(480), 240);
+  EXPECT_EQ(centre.split_row_px(481), 240);  // cy 240.5 is the centre of row 240: not above the horizon
+  EXPECT_EQ(Binarizer(p, 100.2).split_row_px(480), 100);
+  EXPECT_EQ(Binarizer(p, 100.6).split_row_px(480), 101);
+  EXPECT_EQ(Binarizer(p, -50.0).split_row_px(480), 0);
+  EXPECT_EQ(Binarizer(p, 900.0).split_row_px(480), 480);
+  p.horizon = Horizon::kNone;
+  EXPECT_EQ(Binarizer(p, 100.0).split_row_px(480), BinarizeDecision::kNoSplit);
+  // A horizon off the top or the bottom leaves one band: the whole frame.
+  const cv::Mat g = natural_like(160, 120, 60, 3);
+  for (const double cy : {-10.0, 0.0, 0.4, 119.6, 120.0, 500.0, 37.0}) {
+    expect_same(g, level_params(), cy, "cy " + std::to_string(cy));
+  }
+}
+
+TEST(Horizon, AnObstacleAcrossTheHorizonIsOneObject) {
+  cv::Mat g(200, 300, CV_8UC1, cv::Scalar(210));
+  g.rowRange(100, 200).setTo(cv::Scalar(120));
+  cv::rectangle(g, cv::Rect(140, 50, 20, 100), cv::Scalar(40), cv::FILLED);  // darker than both bands
+  VisionParams p = level_params();
+  p.ground_polarity = Polarity::kDark;
+  Binarizer b(p);
+  ComponentLabeller labeller(g.cols, g.rows);
+  const ComponentSet s = labeller.process(gray_view_of(g), b.decide(gray_view_of(g)));
+  ASSERT_EQ(s.objects.size(), 1u);
+  EXPECT_EQ(s.objects[0].area_px, 20 * 100);
+  EXPECT_EQ(s.objects[0].top_px, 50);
+  EXPECT_EQ(s.objects[0].height_px, 100);
+}
+
+TEST(Horizon, PolarityChosenPerFrameIsTheSmallerClass) {
+  // One frame with a dark object on a bright background, one the other way:
+  // minority finds the object in both; a fixed polarity finds the background in one.
+  cv::Mat bright_bg(120, 160, CV_8UC1, cv::Scalar(200));
+  cv::rectangle(bright_bg, cv::Rect(10, 10, 30, 30), cv::Scalar(50), cv::FILLED);
+  const cv::Mat dark_bg = 255 - bright_bg;
+  VisionParams p;
+  p.polarity = Polarity::kMinority;
+  for (const cv::Mat* g : {static_cast<const cv::Mat*>(&bright_bg), &dark_bg}) {
+    expect_same(*g, p, std::nan(""), "minority");
+    EXPECT_EQ(cv::countNonZero(our_mask(*g, p, std::nan(""))), 30 * 30);
+  }
+  Binarizer b(p);
+  EXPECT_TRUE(b.decide(gray_view_of(bright_bg)).dark);
+  EXPECT_FALSE(b.decide(gray_view_of(dark_bg)).dark);
+  // A uniform band has no minority: below the floor it is empty, never full.
+  p.min_contrast_levels = 20;
+  p.uniform_object_level = 0;
+  const cv::Mat flat(50, 50, CV_8UC1, cv::Scalar(200));
+  EXPECT_EQ(cv::countNonZero(our_mask(flat, p, std::nan(""))), 0);
+  expect_same(flat, p, std::nan(""), "flat minority");
+}
+
+}  // namespace
+}  // namespace tgboa::vision
