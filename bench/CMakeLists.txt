@@ -17,3 +17,8 @@ target_link_libraries(ring_bench PRIVATE tgboa_core tgboa_alloc_counter benchmar
 # MAVLink 2 signing: one SET_POSITION_TARGET_LOCAL_NED encoded and parsed, unsigned vs signed and verified.
 add_executable(signing_bench signing_bench.cpp)
 target_link_libraries(signing_bench PRIVATE tgboa_mavlink tgboa_alloc_counter benchmark::benchmark)
+
+# Blocked-region recall and precision of a profile's vision on still natural frames (docs/robustness.md),
+# and its chain's median time and allocations per frame. A quality measure; no Google Benchmark.
+add_executable(natural_stills natural_stills.cpp)
+target_link_libraries(natural_stills PRIVATE tgboa_app_lib tgboa_world tgboa_alloc_counter)

@@ -7,7 +7,10 @@
 vision:
   horizon: level             # sky and ground split apart at the level camera's horizon (the row cy)
   sky_polarity: dark         # against the sky, obstacles are the darker class
-  ground_polarity: minority  # on the ground, whichever class is smaller
+  ground_polarity: minority  # on the ground: darker or brighter than it
+  ground_threshold: row_median  # each ground row against its own median: the ground changes with distance
+  row_median_k: 2.0
+  row_median_floor_levels: 20
   min_object_area_px: 64     # specks of texture or noise are not obstacles (the margin would grow them)
 
 render:

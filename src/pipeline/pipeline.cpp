@@ -374,7 +374,7 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
       stage_loop(s, s.to_binarize, &s.to_label, [&](FrameSlot& slot, SlotIndex) {
         // The decision alone: the label stage thresholds the frame as it
         // extracts runs, so no mask is written and read back in between.
-        slot.decision = binarizer.decide(slot.gray.view());
+        slot.decision = binarizer.decide(slot.gray.view(), slot.row_bounds);
         slot.threshold = slot.decision.threshold;
         slot.t.binarized_ns = core::monotonic_ns();
       });

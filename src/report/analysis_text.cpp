@@ -31,9 +31,13 @@ void print_analysis(std::ostream& out, const std::string& image_path, int width_
   if (d.split_row_px == vision::BinarizeDecision::kNoSplit) {
     out << fmt::format("threshold: {} (Otsu, {} objects)\n", a.threshold, polarity(d.dark));
   } else {
-    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above row {}; ground {} (Otsu, {} objects{})\n",
-                       d.threshold, polarity(d.dark), fill(d.fill), d.split_row_px, d.ground.threshold,
-                       polarity(d.ground.dark), fill(d.ground.fill));
+    const std::string ground =
+        d.ground.fill == vision::BinarizeDecision::Fill::kRows
+            ? fmt::format("each row against its median (k {}, floor {} levels)", vision_params.row_median_k,
+                          vision_params.row_median_floor_levels)
+            : fmt::format("{} (Otsu, {} objects{})", d.ground.threshold, polarity(d.ground.dark), fill(d.ground.fill));
+    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above row {}; ground {}\n", d.threshold,
+                       polarity(d.dark), fill(d.fill), d.split_row_px, ground);
   }
   const auto& objects = a.components.objects;
   out << fmt::format("objects: {}", a.occupancy.kept_objects);

@@ -84,9 +84,23 @@ ComponentSet ComponentLabeller::process(const core::GrayView& gray, const Binari
   return process(gray, d);
 }
 
-void ComponentLabeller::collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band, int y_begin,
-                                     int y_end) noexcept {
+void ComponentLabeller::collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band,
+                                     const RowBounds* rows, int y_begin, int y_end) noexcept {
   switch (band.fill) {
+    case BinarizeDecision::Fill::kRows: {
+      const core::GrayView image{gray.data, gray.width_px, y_end, gray.stride_bytes};
+      const auto row_max = static_cast<std::size_t>((gray.width_px + 1) / 2);
+      detail::RunSink sink{runs_.data(), runs_.size(), runs_count_, row_offsets_.data()};
+      int y = y_begin;
+      while ((y = detail::extract_runs_outside(image, rows->lo.data(), rows->hi.data(), y, sink)) < y_end) {
+        ++growths_;
+        grow_runs(std::max(2 * runs_.size(), static_cast<std::size_t>(sink.count) + row_max));
+        sink.runs = runs_.data();
+        sink.capacity = runs_.size();
+      }
+      runs_count_ = sink.count;
+      break;
+    }
     case BinarizeDecision::Fill::kThreshold:
       collect_runs(core::GrayView{gray.data, gray.width_px, y_end, gray.stride_bytes},
                    static_cast<std::uint8_t>(std::clamp(band.threshold, 0, 255)), band.dark, y_begin);
@@ -117,8 +131,8 @@ ComponentSet ComponentLabeller::process(const core::GrayView& gray, const Binari
   begin_frame(gray.width_px, gray.height_px);
   const int height = std::max(gray.height_px, 0);
   const int split = std::clamp(decision.split_row_px, 0, height);
-  collect_band(gray, decision.sky(), 0, split);
-  collect_band(gray, decision.ground, split, height);
+  collect_band(gray, decision.sky(), decision.rows, 0, split);
+  collect_band(gray, decision.ground, decision.rows, split, height);
   return finish();
 }
 

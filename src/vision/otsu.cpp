@@ -104,7 +104,38 @@ int Binarizer::split_row_px(int height_px) const noexcept {
   return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(std::max(height_px, 0))));
 }
 
-BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept {
+void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows) const noexcept {
+  const bool below = ground_polarity_ != Polarity::kBright;  // darker than the row is an object
+  const bool above = ground_polarity_ != Polarity::kDark;    // brighter than the row is an object
+  std::array<std::uint32_t, 256> h{};
+  for (int y = 0; y < band.height_px; ++y) {
+    h.fill(0);
+    const std::uint8_t* p = band.row(y);
+    for (int x = 0; x < band.width_px; ++x) ++h[p[x]];
+    // The median: the lowest level with at least half the row at or below it.
+    const std::uint32_t half = (static_cast<std::uint32_t>(band.width_px) + 1) / 2;
+    int median = 0;
+    for (std::uint32_t seen = h[0]; seen < half; seen += h[static_cast<std::size_t>(++median)]) {
+    }
+    // The median absolute deviation: the smallest d with at least half the
+    // row within [median - d, median + d].
+    int mad = 0;
+    for (std::uint32_t within = h[static_cast<std::size_t>(median)]; within < half;) {
+      ++mad;
+      if (median - mad >= 0) within += h[static_cast<std::size_t>(median - mad)];
+      if (median + mad <= 255) within += h[static_cast<std::size_t>(median + mad)];
+    }
+    const int d = std::max(row_median_floor_levels_,
+                           static_cast<int>(std::lround(row_median_k_ * 1.4826 * static_cast<double>(mad))));
+    const auto row = static_cast<std::size_t>(y_begin + y);
+    rows.lo[row] = static_cast<std::uint8_t>(below ? std::max(median - d, 0) : 0);
+    rows.hi[row] = static_cast<std::uint8_t>(above ? std::min(median + d, 255) : 255);
+  }
+}
+
+BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept { return decide(gray, own_rows_); }
+
+BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) noexcept {
   low_contrast_ = false;
   BinarizeDecision d;
   const int split = split_row_px(gray.height_px);
@@ -128,14 +159,36 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept {
   d.dark = s.dark;
   d.split_row_px = split;
   d.ground = decide_band(ground_histogram_, ground_polarity_);
+  if (ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0) {
+    const auto height = static_cast<std::size_t>(gray.height_px);
+    if (rows.lo.size() < height) {
+      rows.lo.resize(height);
+      rows.hi.resize(height);
+    }
+    row_median_bounds(ground, split, rows);
+    d.ground.fill = BinarizeDecision::Fill::kRows;
+    d.ground.dark = false;
+    d.rows = &rows;
+  }
   for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
   return d;
 }
 
 namespace {
-void write_band(const core::GrayView& gray, const BinarizeDecision::Band& band, std::uint8_t* dst,
-                std::size_t dst_stride) noexcept {
+// band: rows y_begin.. of the frame.
+void write_band(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int y_begin,
+                std::uint8_t* dst, std::size_t dst_stride) noexcept {
   if (gray.height_px <= 0) return;
+  if (band.fill == BinarizeDecision::Fill::kRows) {
+    for (int y = 0; y < gray.height_px; ++y) {
+      const std::uint8_t lo = rows->lo[static_cast<std::size_t>(y_begin + y)];
+      const std::uint8_t hi = rows->hi[static_cast<std::size_t>(y_begin + y)];
+      const std::uint8_t* p = gray.row(y);
+      std::uint8_t* out = dst + static_cast<std::size_t>(y) * dst_stride;
+      for (int x = 0; x < gray.width_px; ++x) out[x] = (p[x] < lo || p[x] > hi) ? 0xFF : 0x00;
+    }
+    return;
+  }
   if (band.fill != BinarizeDecision::Fill::kThreshold) {
     const std::uint8_t v = band.fill == BinarizeDecision::Fill::kFull ? 0xFF : 0x00;
     for (int y = 0; y < gray.height_px; ++y) {
@@ -153,10 +206,11 @@ int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noex
   mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
   const auto stride = static_cast<std::size_t>(gray.width_px);
   const int split = std::min(d.split_row_px, gray.height_px);
-  write_band(core::GrayView{gray.data, gray.width_px, split, gray.stride_bytes}, d.sky(), mask.data(), stride);
+  write_band(core::GrayView{gray.data, gray.width_px, split, gray.stride_bytes}, d.sky(), d.rows, 0, mask.data(),
+             stride);
   if (split < gray.height_px) {
     write_band(core::GrayView{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes}, d.ground,
-               mask.data() + static_cast<std::size_t>(split) * stride, stride);
+               d.rows, split, mask.data() + static_cast<std::size_t>(split) * stride, stride);
   }
   return d.threshold;
 }

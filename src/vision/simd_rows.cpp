@@ -47,10 +47,33 @@ HWY_INLINE void row_bits(const std::uint8_t* HWY_RESTRICT src, std::size_t n, st
   for (; x < n; ++x) bits[x / 8] = static_cast<std::uint8_t>(bits[x / 8] | ((src[x] > t ? 1u : 0u) << (x % 8)));
 }
 
+// Bit i of bits = src[i] outside [lo, hi] (src[i] < lo or src[i] > hi), as row_bits.
+HWY_INLINE void row_bits_outside(const std::uint8_t* HWY_RESTRICT src, std::size_t n, std::uint8_t lo,
+                                 std::uint8_t hi, std::uint8_t* HWY_RESTRICT bits) noexcept {
+  const hn::ScalableTag<std::uint8_t> d;
+  const std::size_t lanes = hn::Lanes(d);
+  std::size_t x = 0;
+  if (lanes % 8 == 0) {
+    const auto vlo = hn::Set(d, lo);
+    const auto vhi = hn::Set(d, hi);
+    for (; x + lanes <= n; x += lanes) {
+      const auto v = hn::LoadU(d, src + x);
+      hn::StoreMaskBits(d, hn::Or(hn::Lt(v, vlo), hn::Gt(v, vhi)), bits + x / 8);
+    }
+  }
+  const std::size_t words = (n + 63) / 64;
+  std::memset(bits + x / 8, 0, words * 8 - x / 8);
+  for (; x < n; ++x) {
+    bits[x / 8] = static_cast<std::uint8_t>(bits[x / 8] | ((src[x] < lo || src[x] > hi ? 1u : 0u) << (x % 8)));
+  }
+}
+
 // Runs of one row: object bits become run boundaries where they change
 // (t = w ^ (w << 1 | carry)), walked with countr_zero, so a word of 64
 // background or 64 object pixels costs one test.
-HWY_INLINE std::int32_t row_runs(const std::uint8_t* HWY_RESTRICT row, std::size_t width, std::uint8_t t,
+// Bits(src, n, bits) writes one block's object bits (row_bits or row_bits_outside).
+template <class Bits>
+HWY_INLINE std::int32_t row_runs(const std::uint8_t* HWY_RESTRICT row, std::size_t width, const Bits& row_block_bits,
                                  std::uint64_t flip, std::int32_t y, Run* HWY_RESTRICT out,
                                  std::int32_t count) noexcept {
   alignas(64) std::array<std::uint8_t, kBlockWords * 8 + kBitsSlackBytes> bytes;
@@ -58,7 +81,7 @@ HWY_INLINE std::int32_t row_runs(const std::uint8_t* HWY_RESTRICT row, std::size
   std::int32_t begin = 0;
   for (std::size_t base = 0; base < width; base += kBlockPx) {
     const std::size_t n = std::min(kBlockPx, width - base);
-    row_bits(row + base, n, t, bytes.data());
+    row_block_bits(row + base, n, bytes.data());
     const std::size_t words = (n + 63) / 64;
     for (std::size_t i = 0; i < words; ++i) {
       std::uint64_t w;
@@ -93,7 +116,26 @@ int ExtractRuns(const core::GrayView& image, std::uint8_t t, bool dark, int y_be
   for (; y < image.height_px; ++y) {
     if (static_cast<std::size_t>(sink.count) + row_max > sink.capacity) break;
     sink.row_offsets[y] = sink.count;
-    sink.count = row_runs(image.row(y), width, t, flip, y, sink.runs, sink.count);
+    const auto bits = [t](const std::uint8_t* src, std::size_t n, std::uint8_t* out) { row_bits(src, n, t, out); };
+    sink.count = row_runs(image.row(y), width, bits, flip, y, sink.runs, sink.count);
+  }
+  return y;
+}
+
+int ExtractRunsOutside(const core::GrayView& image, const std::uint8_t* lo, const std::uint8_t* hi, int y_begin,
+                       RunSink& sink) {
+  const auto width = static_cast<std::size_t>(image.width_px);
+  const std::size_t row_max = (width + 1) / 2;
+  int y = y_begin;
+  for (; y < image.height_px; ++y) {
+    if (static_cast<std::size_t>(sink.count) + row_max > sink.capacity) break;
+    sink.row_offsets[y] = sink.count;
+    const std::uint8_t l = lo[y];
+    const std::uint8_t h = hi[y];
+    const auto bits = [l, h](const std::uint8_t* src, std::size_t n, std::uint8_t* out) {
+      row_bits_outside(src, n, l, h, out);
+    };
+    sink.count = row_runs(image.row(y), width, bits, 0, y, sink.runs, sink.count);
   }
   return y;
 }
@@ -162,12 +204,18 @@ HWY_AFTER_NAMESPACE();
 namespace tgboa::vision::detail {
 
 HWY_EXPORT(ExtractRuns);
+HWY_EXPORT(ExtractRunsOutside);
 HWY_EXPORT(ThresholdRows);
 HWY_EXPORT(HistogramImpl);
 HWY_EXPORT(CompiledTarget);
 
 int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin, RunSink& sink) noexcept {
   return HWY_DYNAMIC_DISPATCH(ExtractRuns)(image, t, dark, y_begin, sink);
+}
+
+int extract_runs_outside(const core::GrayView& image, const std::uint8_t* lo, const std::uint8_t* hi, int y_begin,
+                         RunSink& sink) noexcept {
+  return HWY_DYNAMIC_DISPATCH(ExtractRunsOutside)(image, lo, hi, y_begin, sink);
 }
 
 void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::uint8_t* dst,

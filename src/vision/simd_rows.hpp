@@ -32,6 +32,11 @@ struct RunSink {
 [[nodiscard]] int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin,
                                RunSink& sink) noexcept;
 
+// As extract_runs, object being p < lo[y] or p > hi[y] in row y (lo and hi
+// indexed by the image's row).
+[[nodiscard]] int extract_runs_outside(const core::GrayView& image, const std::uint8_t* lo, const std::uint8_t* hi,
+                                       int y_begin, RunSink& sink) noexcept;
+
 // dst row y = 0xFF where gray > t (dark: <= t), else 0.
 void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::uint8_t* dst,
                     std::size_t dst_stride) noexcept;

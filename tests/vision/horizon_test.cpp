@@ -93,6 +93,33 @@ int split_of(double cy, int height) {
   return std::clamp(static_cast<int>(std::ceil(cy - 0.5)), 0, height);
 }
 
+// The ground band row by row, with OpenCV's sort and inRange: the row's
+// median (the lower one of an even row: element ceil(W/2) - 1 in order), its
+// median absolute deviation likewise, and everything outside median +- d an
+// object, d = max(floor, round(k 1.4826 MAD)); bright polarity counts only
+// brighter pixels, dark only darker ones.
+cv::Mat opencv_rows(const cv::Mat& band, const VisionParams& p) {
+  cv::Mat out(band.size(), CV_8UC1);
+  const int at = (band.cols + 1) / 2 - 1;
+  for (int y = 0; y < band.rows; ++y) {
+    cv::Mat sorted;
+    cv::sort(band.row(y), sorted, cv::SORT_EVERY_ROW | cv::SORT_ASCENDING);
+    const int median = sorted.at<std::uint8_t>(0, at);
+    cv::Mat deviation;
+    cv::absdiff(band.row(y), cv::Scalar(median), deviation);
+    cv::sort(deviation, deviation, cv::SORT_EVERY_ROW | cv::SORT_ASCENDING);
+    const int mad = deviation.at<std::uint8_t>(0, at);
+    const int d = std::max(p.row_median_floor_levels, static_cast<int>(std::lround(p.row_median_k * 1.4826 * mad)));
+    const int lo = p.ground_polarity == Polarity::kBright ? 0 : std::max(median - d, 0);
+    const int hi = p.ground_polarity == Polarity::kDark ? 255 : std::min(median + d, 255);
+    cv::Mat inside;
+    cv::inRange(band.row(y), cv::Scalar(lo), cv::Scalar(hi), inside);
+    cv::Mat object = 255 - inside;
+    object.copyTo(out.row(y));
+  }
+  return out;
+}
+
 cv::Mat opencv_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
   if (p.horizon == Horizon::kNone) {
     return opencv_band(gray, p.polarity, p.min_contrast_levels, p.uniform_object_level);
@@ -104,7 +131,10 @@ cv::Mat opencv_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
         .copyTo(mask.rowRange(0, split));
   }
   if (split < gray.rows) {
-    opencv_band(gray.rowRange(split, gray.rows), p.ground_polarity, p.min_contrast_levels, p.uniform_object_level)
+    const cv::Mat band = gray.rowRange(split, gray.rows);
+    (p.ground_threshold == GroundThreshold::kRowMedian
+         ? opencv_rows(band, p)
+         : opencv_band(band, p.ground_polarity, p.min_contrast_levels, p.uniform_object_level))
         .copyTo(mask.rowRange(split, gray.rows));
   }
   return mask;
@@ -192,6 +222,42 @@ TEST(Horizon, AnObstacleAcrossTheHorizonIsOneObject) {
   EXPECT_EQ(s.objects[0].area_px, 20 * 100);
   EXPECT_EQ(s.objects[0].top_px, 50);
   EXPECT_EQ(s.objects[0].height_px, 100);
+}
+
+TEST(Horizon, TheGroundRowByRowAgainstItsMedianAsOpenCvSortsIt) {
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    for (const Polarity ground : {Polarity::kBright, Polarity::kDark, Polarity::kMinority}) {
+      for (const double k : {1.0, 2.0, 3.5}) {
+        VisionParams p = level_params();
+        p.ground_threshold = GroundThreshold::kRowMedian;
+        p.ground_polarity = ground;
+        p.row_median_k = k;
+        p.row_median_floor_levels = seed % 2 == 0 ? 20 : 0;
+        // Odd widths too: the median of an odd row is its middle element.
+        const int width = seed % 3 == 0 ? 333 : 640;
+        expect_same(natural_like(width, 480, 240, seed), p, std::nan(""),
+                    "seed " + std::to_string(seed) + " k " + std::to_string(k) + " polarity " +
+                        std::to_string(static_cast<int>(ground)));
+      }
+    }
+  }
+  // A row that is all one level has MAD 0: only the floor keeps it free.
+  cv::Mat flat(40, 64, CV_8UC1, cv::Scalar(100));
+  flat.at<std::uint8_t>(30, 10) = 125;
+  flat.at<std::uint8_t>(31, 11) = 110;
+  VisionParams p = level_params();
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  p.row_median_floor_levels = 20;
+  expect_same(flat, p, std::nan(""), "flat");
+  EXPECT_EQ(cv::countNonZero(our_mask(flat, p, std::nan(""))), 1);  // 125 is out, 110 within the floor
+}
+
+TEST(Horizon, RowMedianNeedsAHorizon) {
+  VisionParams p;
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  EXPECT_THROW(p.validate(), core::ConfigError);
+  p.horizon = Horizon::kLevel;
+  EXPECT_NO_THROW(p.validate());
 }
 
 TEST(Horizon, PolarityChosenPerFrameIsTheSmallerClass) {

@@ -35,6 +35,7 @@ struct FrameSlot {
   FrameTimes t;
   core::ImageBuffer gray;
   vision::BinarizeDecision decision;  // the binarize stage's; the label stage thresholds gray with it
+  vision::RowBounds row_bounds;       // a row-by-row band's bounds; decision.rows points here
   int threshold = 0;
   vision::ComponentLabeller labeller;  // its buffers hold this frame's runs and objects
   vision::ComponentSet components;
@@ -42,6 +43,7 @@ struct FrameSlot {
 
   void reserve(int max_width_px, int max_height_px) {
     gray.reserve(max_width_px, max_height_px);
+    row_bounds.reserve(max_height_px);
     // Typical frames have a few thousand runs; reserving the W*H/2 worst case
     // for every slot would cost hundreds of MB. A noisier frame grows its
     // slot once (counted) and the slot keeps the capacity.

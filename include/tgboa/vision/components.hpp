@@ -101,7 +101,8 @@ class ComponentLabeller {
   // those collected so far, grown as needed.
   void collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept;
   // Rows [y_begin, y_end) of gray as one band of a decision.
-  void collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band, int y_begin, int y_end) noexcept;
+  void collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int y_begin,
+                    int y_end) noexcept;
   // Merges the collected runs and computes their statistics.
   ComponentSet finish() noexcept;
   std::int32_t find_root(std::int32_t i) noexcept;

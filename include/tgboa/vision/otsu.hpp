@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <vector>
 
 #include "tgboa/core/gray_view.hpp"
 #include "tgboa/core/image_buffer.hpp"
@@ -41,9 +42,25 @@ struct ClassMeans {
 //
 // With a horizon (VisionParams::horizon = level) the fields above decide the
 // rows above split_row_px (the sky band) and `ground` the rows from it down;
-// without one split_row_px is kNoSplit and `ground` is unused.
+// without one split_row_px is kNoSplit and `ground` is unused. A ground band
+// thresholded row by row (GroundThreshold::kRowMedian) has fill kRows: row y
+// is object outside [rows->lo[y], rows->hi[y]], and `rows` points at the
+// bounds decide() wrote, which the decision's user must keep alive with it.
+
+// Per-row background intervals, indexed by the frame's row (only the rows of
+// a kRows band are written). Reserve for the tallest frame to keep decide()
+// from allocating.
+struct RowBounds {
+  std::vector<std::uint8_t> lo;
+  std::vector<std::uint8_t> hi;
+  void reserve(int max_height_px) {
+    lo.reserve(static_cast<std::size_t>(max_height_px));
+    hi.reserve(static_cast<std::size_t>(max_height_px));
+  }
+};
+
 struct BinarizeDecision {
-  enum class Fill { kThreshold, kEmpty, kFull };
+  enum class Fill { kThreshold, kEmpty, kFull, kRows };
   static constexpr int kNoSplit = 1 << 30;
   struct Band {
     int threshold = 0;
@@ -55,6 +72,7 @@ struct BinarizeDecision {
   bool dark = false;
   int split_row_px = kNoSplit;
   Band ground;
+  const RowBounds* rows = nullptr;
 
   [[nodiscard]] Band sky() const noexcept { return Band{threshold, fill, dark}; }
 };
@@ -76,6 +94,9 @@ class Binarizer {
     sky_polarity_ = params.sky_polarity;
     ground_polarity_ = params.ground_polarity;
     horizon_cy_px_ = horizon_cy_px;
+    ground_threshold_ = params.ground_threshold;
+    row_median_k_ = params.row_median_k;
+    row_median_floor_levels_ = params.row_median_floor_levels;
   }
 
   // Thresholds gray into mask (255 = object, 0 = background) and returns the
@@ -95,6 +116,11 @@ class Binarizer {
   // for ComponentLabeller::process(gray, decision), which labels the frame
   // directly. Updates last_low_contrast() and histogram(). Does not allocate.
   [[nodiscard]] BinarizeDecision decide(const core::GrayView& gray) noexcept;
+  // The same, writing a kRows band's bounds into `rows` (the pipeline keeps
+  // them in the frame's slot, beside the decision that points at them);
+  // decide(gray) writes into the binarizer's own. Allocates only when rows
+  // holds fewer rows than the frame.
+  [[nodiscard]] BinarizeDecision decide(const core::GrayView& gray, RowBounds& rows) noexcept;
 
   // The configured polarity of a frame without a horizon (kMinority: the
   // decision says which class it picked).
@@ -113,6 +139,8 @@ class Binarizer {
  private:
   // Otsu, polarity and the contrast rule for the pixels counted in h.
   BinarizeDecision::Band decide_band(const Histogram& h, Polarity polarity) noexcept;
+  // Each row of band (rows y_begin.. of the frame) against its median.
+  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows) const noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
@@ -121,6 +149,10 @@ class Binarizer {
   Polarity sky_polarity_ = Polarity::kDark;
   Polarity ground_polarity_ = Polarity::kMinority;
   double horizon_cy_px_ = std::numeric_limits<double>::quiet_NaN();
+  GroundThreshold ground_threshold_ = GroundThreshold::kOtsu;
+  double row_median_k_ = 2.0;
+  int row_median_floor_levels_ = 20;
+  RowBounds own_rows_;
   bool low_contrast_ = false;
   Histogram histogram_{};
   Histogram ground_histogram_{};

@@ -4,6 +4,7 @@
 
 #include <array>
 
+#include "tgboa/core/config_error.hpp"
 #include "tgboa/core/params.hpp"
 
 namespace tgboa::vision {
@@ -31,6 +32,18 @@ inline constexpr std::array<core::Choice<Horizon>, 2> kHorizonChoices{{
     {"level", Horizon::kLevel},
 }};
 
+// How the ground band is thresholded. kOtsu: one split of the whole band.
+// kRowMedian: each row against its own background, the row's median, with
+// its own spread (the median absolute deviation): the ground's brightness
+// and texture change with distance, that is with the row, and a row's
+// median is the ground as long as obstacles cover less than half of it.
+enum class GroundThreshold { kOtsu, kRowMedian };
+
+inline constexpr std::array<core::Choice<GroundThreshold>, 2> kGroundThresholdChoices{{
+    {"otsu", GroundThreshold::kOtsu},
+    {"row_median", GroundThreshold::kRowMedian},
+}};
+
 // The grid is limited so that per-frame region data fits fixed-size arrays
 // (no allocation when a frame's result is passed between stages).
 inline constexpr int kMaxGridSide = 16;
@@ -48,6 +61,9 @@ struct VisionParams {
   Horizon horizon = Horizon::kNone;
   Polarity sky_polarity = Polarity::kDark;
   Polarity ground_polarity = Polarity::kMinority;
+  GroundThreshold ground_threshold = GroundThreshold::kOtsu;
+  double row_median_k = 2.0;
+  int row_median_floor_levels = 20;
 
   template <class V>
   void visit(V& v) {
@@ -77,8 +93,22 @@ struct VisionParams {
     v.choice("ground_polarity", ground_polarity, kPolarityChoices,
              "With horizon: level, which Otsu class of the ground band is an object (minority: obstacles there are "
              "darker or brighter than the ground)");
+    v.choice("ground_threshold", ground_threshold, kGroundThresholdChoices,
+             "With horizon: level, how the ground band is thresholded: otsu (one split of the band) or row_median "
+             "(each row against its median: objects differ from it by more than row_median_k robust sigmas, "
+             "brighter, darker or either as ground_polarity is bright, dark or minority)");
+    v.real("row_median_k", row_median_k, {0.5, 50.0}, "sigmas",
+           "ground_threshold: row_median: how many robust sigmas (1.4826 x the row's median absolute deviation) "
+           "a pixel must differ from its row's median to be an object");
+    v.integer("row_median_floor_levels", row_median_floor_levels, {0, 255}, "grey levels",
+              "ground_threshold: row_median: the smallest difference from the row's median that is an object, "
+              "whatever the spread (a smooth row is not all texture)");
   }
-  void validate() const {}
+  void validate() const {
+    if (ground_threshold == GroundThreshold::kRowMedian && horizon == Horizon::kNone) {
+      throw core::ConfigError("vision.ground_threshold", "row_median thresholds the ground band: it needs vision.horizon: level");
+    }
+  }
 };
 
 }  // namespace tgboa::vision
