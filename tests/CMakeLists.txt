@@ -111,15 +111,22 @@ tgboa_add_test(world_test SOURCES world/obstacle_test.cpp world/world_file_test.
                world/world_camera_test.cpp world/natural_render_test.cpp LIBS tgboa_world LABELS unit)
 add_subdirectory(fuzz)
 tgboa_add_test(demo_test SOURCES demo/flight_judge_test.cpp demo/world_stats_test.cpp demo/world_json_test.cpp
-               demo/region_truth_test.cpp
+               demo/region_truth_test.cpp demo/sweep_test.cpp
                LIBS tgboa_demo LABELS unit)
 # Closed-loop flights through the real pipeline (lock-step and RTP on loopback) and the demo CLI.
 tgboa_add_test(demo_flight_test SOURCES demo/closed_loop_flight_test.cpp
                LIBS tgboa_app_lib nlohmann_json::nlohmann_json LABELS integration)
 add_dependencies(demo_flight_test tgboa)
+# `tgboa demo --sweep`, its shards and `tgboa demo-merge` as processes on tiny worlds. Lock-step flights keep
+# no real-time clock, so these need not run alone, and the TSan pass (pipeline|integration) has the threads already.
+tgboa_add_test(demo_sweep_test SOURCES demo/sweep_cli_test.cpp LIBS nlohmann_json::nlohmann_json ${OpenCV_LIBS}
+               LABELS cli)
+add_dependencies(demo_sweep_test tgboa)
 # `tgboa demo` tasks as a Slurm job array on a one-node cluster of its own (tools/slurm-cluster), each equal to
-# the same command run directly; skipped (77) without Slurm and MUNGE. Serial: its tasks take both cores. Its own
-# label keeps it out of the TSan pass (which selects pipeline|integration): eight flights there prove nothing new.
+# the same command run directly, and a sweep's shards as an array merged by a dependent job, byte-equal to the
+# sweep flown in one process; skipped (77) without Slurm and MUNGE. Serial: its tasks take both cores. Its own
+# label keeps it out of the TSan pass (which selects pipeline|integration) and of tools/test's ASan pass
+# (-LE slurm): its flights there prove nothing the other tests do not.
 add_test(NAME SlurmArray.DemoTasksMatchDirectRuns
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/demo/slurm_array_test.sh $<TARGET_FILE:tgboa>)
 set_tests_properties(SlurmArray.DemoTasksMatchDirectRuns PROPERTIES LABELS slurm SKIP_RETURN_CODE 77

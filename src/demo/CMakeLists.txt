@@ -7,3 +7,6 @@ target_link_libraries(tgboa_demo PUBLIC tgboa_world tgboa_vision_cv tgboa_pipeli
                       fmt::fmt)
 # What `tgboa demo` reports: world.json, and the one- and many-world statistics.
 target_sources(tgboa_demo PRIVATE world_json.cpp world_stats.cpp)
+# `tgboa demo --sweep` and `tgboa demo-merge`: the sweep's spec, shards and merge, sweep.json, the table, and
+# the heat maps (OpenCV: imgproc draws, imgcodecs writes the PNG).
+target_sources(tgboa_demo PRIVATE sweep.cpp sweep_heatmap.cpp)

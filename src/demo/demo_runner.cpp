@@ -43,7 +43,9 @@ WorldFlight fly_world(const world::World& world, const FlightSettings& settings)
   }
   // The truth is scored where frames are matched exactly: lock-step.
   std::optional<RegionTruth> truth;
-  if (settings.transport == Transport::kDirect) truth.emplace(config.vision, settings.width_px, settings.height_px);
+  if (settings.transport == Transport::kDirect) {
+    truth.emplace(config.vision, settings.width_px, settings.height_px, world.obstacles.size());
+  }
   WorldView view(world, config.camera, settings.width_px, settings.height_px, settings.render, settings.demo,
                  out.time_limit_s, settings.render_seed, video ? &*video : nullptr, settings.interrupt,
                  truth ? &*truth : nullptr);
@@ -88,6 +90,13 @@ WorldFlight fly_world(const world::World& world, const FlightSettings& settings)
   out.outcome = view.judge().outcome();
   if (!view.judge().over()) out.outcome.final_position_m = out.run.control.final_state.position_m();
   if (out.run.control.diverged) out.outcome.diverged = true;
+  // What the failure causes need of the pipeline (flight_judge.hpp): the
+  // control thread's mode when the flight ended, and the truth's word on
+  // the obstacle hit (lock-step only; unknown over RTP).
+  out.outcome.held_at_end = holding_for_lack_of_free_region(out.run.control.final_mode);
+  if (truth && out.outcome.collided_obstacle >= 0) {
+    out.outcome.collided_sight = truth->sight(static_cast<std::size_t>(out.outcome.collided_obstacle));
+  }
   return out;
 }
 

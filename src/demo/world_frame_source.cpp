@@ -46,7 +46,7 @@ bool WorldView::observe(std::uint64_t k, const pipeline::VehicleSnapshot& v) {
   last_t_s_ = v.t_s;
   last_euler_rad_ = v.euler_rad;
   camera_.render(*world_, pose, k, frame_);
-  if (truth_ != nullptr) truth_->add_frame(pts_ns(k), camera_.truth_mask());
+  if (truth_ != nullptr) truth_->add_frame(pts_ns(k), camera_.truth_mask(), camera_.truth_labels());
   if (video_ != nullptr && k % static_cast<std::uint64_t>(video_every_) == 0 && v.t_s <= video_max_s_) {
     video_->add(frame_, v, judge_.distance_to_goal_m(), static_cast<std::int64_t>(k) * period_ns_);
   }

@@ -34,7 +34,41 @@ json outcome_json(const FlightOutcome& o) {
           {"min_clearance_m", nullable(o.min_clearance_m)},
           {"path_length_m", o.path_length_m},
           {"final_distance_m", o.final_distance_m},
-          {"final_position_m", vec(o.final_position_m)}};
+          {"final_position_m", vec(o.final_position_m)},
+          {"collided_obstacle", o.collided_obstacle >= 0 ? json(o.collided_obstacle) : json(nullptr)}};
+}
+
+FailureCause failure_cause(const WorldResult& r) noexcept { return failure_cause(r.flight, !r.error.empty()); }
+
+json cause_json(const WorldResult& r) {
+  const FailureCause c = failure_cause(r);
+  json j = {{"cause", c == FailureCause::kNone ? json(nullptr) : json(to_string(c))},
+            {"held_at_end", r.flight.held_at_end}};
+  if (r.flight.collided) j["collided_sight"] = to_string(r.flight.collided_sight);
+  return j;
+}
+
+int cause_index(FailureCause cause) noexcept {
+  for (std::size_t i = 0; i < std::size(kFailureCauses); ++i) {
+    if (kFailureCauses[i] == cause) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+json cause_counts_json(const std::array<int, std::size(kFailureCauses)>& counts) {
+  json j = json::object();
+  for (std::size_t i = 0; i < counts.size(); ++i) j[to_string(kFailureCauses[i])] = counts[i];
+  return j;
+}
+
+std::string cause_counts_text(const std::array<int, std::size(kFailureCauses)>& counts) {
+  std::string s;
+  for (std::size_t i = 0; i < counts.size(); ++i) {
+    if (counts[i] == 0) continue;
+    if (!s.empty()) s += ", ";
+    s += fmt::format("{} {}", to_string(kFailureCauses[i]), counts[i]);
+  }
+  return s.empty() ? "none" : s;
 }
 
 json region_score_json(const RegionScore& s) {
@@ -63,6 +97,7 @@ json world_result_json(const WorldResult& r, const std::string& transport) {
             {"collision_rate", r.flight.collided ? 1.0 : 0.0},
             {"baseline_success_rate", r.baseline.success() ? 1.0 : 0.0},
             {"median_time_to_goal_s", nullable(r.flight.time_to_goal_s)}};
+  j.update(cause_json(r));
   if (r.regions) j["regions"] = region_score_json(*r.regions);
   if (!r.error.empty()) j["error"] = r.error;
   return j;
@@ -78,6 +113,14 @@ std::string world_result_text(const WorldResult& r) {
                                        : fmt::format("flew {:.1f} s, {:.1f} m short", o.flight_time_s,
                                                      o.final_distance_m);
   s += fmt::format(", path {:.1f} m, {} replans, {} escape climbs\n", o.path_length_m, r.replans, r.escapes);
+  const FailureCause cause = failure_cause(r);
+  if (cause != FailureCause::kNone) {
+    s += fmt::format("failure cause: {}", to_string(cause));
+    if (o.collided && o.collided_obstacle >= 0) {
+      s += fmt::format(" (obstacle {}: {})", o.collided_obstacle, to_string(o.collided_sight));
+    }
+    s += "\n";
+  }
   s += fmt::format("latency (arrival -> plan): p50 {:.0f} us  p99 {:.0f} us  p99.9 {:.0f} us  max {:.0f} us over {} "
                    "frames (paper: 26-30 ms per frame)\n",
                    total.percentile_us(0.5), total.percentile_us(0.99), total.percentile_us(0.999), total.max_us(),
@@ -108,6 +151,8 @@ void WorldStats::add(const WorldResult& r) {
   baseline_collisions_ += r.baseline.collided ? 1 : 0;
   if (r.flight.success()) times_s_.push_back(r.flight.time_to_goal_s);
   if (r.baseline.success()) baseline_times_s_.push_back(r.baseline.time_to_goal_s);
+  const int cause = cause_index(failure_cause(r));
+  if (cause >= 0) ++causes_[static_cast<std::size_t>(cause)];
   if (r.latency != nullptr) latency_.merge(*r.latency);
   if (r.regions) {
     if (!regions_) regions_.emplace();
@@ -120,6 +165,7 @@ void WorldStats::add(const WorldResult& r) {
                       {"escapes", r.escapes},
                       {"latency_us", latency_or_empty(r.latency)},
                       {"baseline", outcome_json(r.baseline)}});
+  flights_.back().update(cause_json(r));
   if (r.regions) flights_.back()["regions"] = region_score_json(*r.regions);
   if (!r.error.empty()) flights_.back()["error"] = r.error;
 }
@@ -147,6 +193,7 @@ json WorldStats::summary_json() const {
           {"baseline_collision_rate", baseline_collision_rate()},
           {"median_time_to_goal_s", nullable(median_time_to_goal_s())},
           {"baseline_median_time_to_goal_s", nullable(baseline_median_time_to_goal_s())},
+          {"causes", cause_counts_json(causes_)},
           {"latency_us", pipeline::histogram_json(latency_)}};
   if (regions_) j["regions"] = region_score_json(*regions_);
   return j;
@@ -162,6 +209,7 @@ std::string WorldStats::table_text() const {
   s += fmt::format("{:<28} {:>12.1f} {:>12.1f}\n", "median time to goal [s]", median_time_to_goal_s(),
                    baseline_median_time_to_goal_s());
   s += fmt::format("{:<28} {:>12.0f} {:>12}\n", "latency p99 [us]", latency_.percentile_us(0.99), "-");
+  s += fmt::format("failure causes: {}\n", cause_counts_text(causes_));
   s += fmt::format("latency over {} frames: p50 {:.0f} us, p99.9 {:.0f} us, max {:.0f} us (paper: 26-30 ms)\n",
                    latency_.count(), latency_.percentile_us(0.5), latency_.percentile_us(0.999), latency_.max_us());
   if (regions_) {

@@ -14,6 +14,7 @@
 #include "support/run_process.hpp"
 #include "tgboa/app/profile.hpp"
 #include "tgboa/demo/demo_runner.hpp"
+#include "tgboa/demo/flight_judge.hpp"
 #include "tgboa/world/world_file.hpp"
 #include "tgboa/sources/video_frame_source.hpp"
 
@@ -142,6 +143,66 @@ TEST(ClosedLoopFlight, GoesRoundAWallOverRtpOnLoopback) {
   }
 }
 
+// The failure causes of real flights, each made to happen: a pole the
+// camera cannot tell from the background, a vehicle too wide for the gaps
+// the pipeline leaves, and a wall too wide and tall to pass in time.
+world::World one_obstacle_world(const char* name, const world::Obstacle& o) {
+  world::World w;
+  w.name = name;
+  w.start_m = {0, 0, 1.5};
+  w.goal_m = {12, 0, 1.5};
+  w.obstacles.push_back(world::Obstacle::box({8.0, 9.0, 1.0}, {0.5, 0.5, 2.0}));  // 0: off to the side, never hit
+  w.obstacles.push_back(o);
+  return w;
+}
+
+TEST(DemoFailureCause, ACollisionWithAnObstacleThePipelineNeverBlockedIsUnseen) {
+  const world::World w = one_obstacle_world("pole", world::Obstacle::pole(6.0, 0.0, 0.3, 4.0));
+  FlightSettings s = settings_for();
+  s.render.object_level = s.render.background_level + 5;  // below the contrast floor: an empty view
+  const WorldFlight f = fly_world(w, s);
+  ASSERT_TRUE(f.error.empty()) << f.error;
+  EXPECT_TRUE(f.outcome.collided);
+  EXPECT_EQ(f.outcome.collided_obstacle, 1);
+  EXPECT_EQ(f.outcome.collided_sight, ObstacleSight::kNotBlocked);  // in view all along, never blocked
+  EXPECT_EQ(failure_cause(f.outcome, false), FailureCause::kCollisionUnseen);
+  EXPECT_EQ(f.regions->true_blocked, 0u);
+  EXPECT_GT(f.regions->missed, 0u);
+}
+
+TEST(DemoFailureCause, ACollisionWithAnObstacleThePipelineBlockedIsSeen) {
+  const world::World w = one_obstacle_world("pole", world::Obstacle::pole(6.0, 0.0, 0.3, 4.0));
+  FlightSettings s = settings_for();
+  s.demo.drone_radius_m = 1.2;  // the pipeline's margin is for a 0.25 m vehicle
+  const WorldFlight f = fly_world(w, s);
+  ASSERT_TRUE(f.error.empty()) << f.error;
+  EXPECT_TRUE(f.outcome.collided);
+  EXPECT_EQ(f.outcome.collided_obstacle, 1);
+  EXPECT_EQ(f.outcome.collided_sight, ObstacleSight::kBlocked);
+  EXPECT_EQ(failure_cause(f.outcome, false), FailureCause::kCollisionSeen);
+}
+
+TEST(DemoFailureCause, TheTimeLimitInFrontOfAWallItCannotPassIsATimeoutWhileHolding) {
+  const world::World w = one_obstacle_world("big-wall", world::Obstacle::box({6.0, 0.0, 5.0}, {0.4, 40.0, 10.0}));
+  FlightSettings s = settings_for();
+  s.demo.time_limit_s = 6.0;  // two escape climbs
+  const WorldFlight f = fly_world(w, s);
+  ASSERT_TRUE(f.error.empty()) << f.error;
+  EXPECT_TRUE(f.outcome.timed_out);
+  EXPECT_FALSE(f.outcome.collided);
+  EXPECT_GE(f.run.control.escapes, 1u);
+  EXPECT_TRUE(f.outcome.held_at_end) << f.run.control.final_mode;
+  EXPECT_EQ(failure_cause(f.outcome, false), FailureCause::kTimeoutHolding);
+  // A free way with too little time for it: moving.
+  world::World open = w;
+  open.obstacles.pop_back();
+  s.demo.time_limit_s = 1.5;
+  const WorldFlight early = fly_world(open, s);
+  EXPECT_TRUE(early.outcome.timed_out);
+  EXPECT_FALSE(early.outcome.held_at_end) << early.run.control.final_mode;
+  EXPECT_EQ(failure_cause(early.outcome, false), FailureCause::kTimeoutMoving);
+}
+
 TEST(DemoCli, AWorldFileWithAnUnknownKeyOrANegativeSizeIsAOneLineErrorExitTwo) {
   const std::string dir = tgboa::testing::make_temp_dir("demo_cli");
   const std::string cli = TGBOA_CLI_PATH;
@@ -176,6 +237,9 @@ TEST(DemoCli, JsonSummaryOfSeededWorldsHasTheRatesAndLatency) {
     EXPECT_TRUE(j["regions"].contains(key)) << key;
   }
   EXPECT_GT(j["regions"]["frames"].get<int>(), 0);
+  for (const char* key : {"collision_seen", "collision_unseen", "timeout_holding", "timeout_moving", "error"}) {
+    EXPECT_TRUE(j["causes"].contains(key)) << key;
+  }
 }
 
 }  // namespace

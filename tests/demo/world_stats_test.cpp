@@ -154,6 +154,72 @@ TEST(WorldResultText, SaysWhatHappenedAndHowFast) {
   EXPECT_NE(t.find("baseline (straight at the goal, no avoidance): failed (collision)"), std::string::npos) << t;
 }
 
+TEST(WorldStats, CountsTheFailureCausesOfTheFlights) {
+  WorldStats stats(1, "direct");
+  WorldResult seen;
+  seen.flight = crashed();
+  seen.flight.collided_obstacle = 4;
+  seen.flight.collided_sight = ObstacleSight::kBlocked;
+  stats.add(seen);
+  WorldResult unseen = seen;
+  unseen.flight.collided_sight = ObstacleSight::kNeverInView;
+  stats.add(unseen);
+  stats.add(unseen);
+  WorldResult holding;
+  holding.flight.timed_out = true;
+  holding.flight.held_at_end = true;
+  stats.add(holding);
+  WorldResult broken;
+  broken.flight = reached(3.0);
+  broken.flight.reached = false;
+  broken.error = "plan: boom";
+  stats.add(broken);
+  WorldResult fine;
+  fine.flight = reached(9.0);
+  stats.add(fine);
+
+  const nlohmann::json causes = stats.summary_json()["causes"];
+  EXPECT_EQ(causes["collision_seen"], 1);
+  EXPECT_EQ(causes["collision_unseen"], 2);
+  EXPECT_EQ(causes["timeout_holding"], 1);
+  EXPECT_EQ(causes["timeout_moving"], 0);
+  EXPECT_EQ(causes["error"], 1);
+  EXPECT_EQ(causes.size(), std::size(kFailureCauses));
+  const auto& flights = stats.flights_json();
+  EXPECT_EQ(flights[0]["cause"], "collision_seen");
+  EXPECT_EQ(flights[0]["collided_sight"], "blocked");
+  EXPECT_EQ(flights[0]["flight"]["collided_obstacle"], 4);
+  EXPECT_EQ(flights[1]["collided_sight"], "never_in_view");
+  EXPECT_EQ(flights[3]["cause"], "timeout_holding");
+  EXPECT_TRUE(flights[3]["held_at_end"].get<bool>());
+  EXPECT_FALSE(flights[3].contains("collided_sight"));
+  EXPECT_EQ(flights[4]["cause"], "error");
+  EXPECT_TRUE(flights[5]["cause"].is_null());
+  EXPECT_TRUE(flights[5]["flight"]["collided_obstacle"].is_null());
+  const std::string t = stats.table_text();
+  EXPECT_NE(t.find("failure causes: collision_seen 1, collision_unseen 2, timeout_holding 1, error 1\n"),
+            std::string::npos)
+      << t;
+  EXPECT_NE(WorldStats(1, "direct").table_text().find("failure causes: none\n"), std::string::npos);
+}
+
+TEST(WorldResultText, NamesTheFailureCauseAndTheObstacleHit) {
+  WorldResult r;
+  r.world = "w";
+  r.flight = crashed();
+  r.flight.collided_obstacle = 2;
+  r.flight.collided_sight = ObstacleSight::kNotBlocked;
+  r.baseline = crashed();
+  const std::string t = world_result_text(r);
+  EXPECT_NE(t.find("failure cause: collision_unseen (obstacle 2: not_blocked)\n"), std::string::npos) << t;
+  const nlohmann::json j = world_result_json(r, "direct");
+  EXPECT_EQ(j["cause"], "collision_unseen");
+  EXPECT_EQ(j["collided_sight"], "not_blocked");
+  r.flight = reached(4.0);
+  EXPECT_EQ(world_result_text(r).find("failure cause"), std::string::npos);
+  EXPECT_TRUE(world_result_json(r, "direct")["cause"].is_null());
+}
+
 TEST(OutcomeJson, NonFiniteFiguresAreNull) {
   const nlohmann::json j = outcome_json(crashed());
   EXPECT_TRUE(j["time_to_goal_s"].is_null());

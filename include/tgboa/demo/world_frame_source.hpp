@@ -40,8 +40,8 @@ namespace tgboa::demo {
 // Single-threaded (the rendering thread).
 class WorldView {
  public:
-  // truth, when given, receives every rendered frame's truth mask
-  // (region_truth.hpp), stamped with pts_ns(k).
+  // truth, when given, receives every rendered frame's truth mask and
+  // labels (region_truth.hpp), stamped with pts_ns(k).
   WorldView(const world::World& world, const plan::CameraParams& camera, int width_px, int height_px,
             const world::RenderParams& render, const DemoParams& demo, double time_limit_s, std::uint32_t seed,
             CameraVideo* video, const std::atomic<bool>* interrupt = nullptr, RegionTruth* truth = nullptr);

@@ -8,7 +8,9 @@
 //
 // Plain values, single-threaded; built on the main thread after the flights.
 
+#include <array>
 #include <cstdint>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -42,8 +44,22 @@ struct WorldResult {
 
 // {"success", "reached", "collided", "timed_out", "diverged", "end",
 //  "time_to_goal_s" (null if never), "flight_time_s", "min_clearance_m"
-//  (null if no obstacle), "path_length_m", "final_distance_m", "final_position_m"}.
+//  (null if no obstacle), "path_length_m", "final_distance_m", "final_position_m",
+//  "collided_obstacle" (world index, null without a collision)}.
 [[nodiscard]] nlohmann::json outcome_json(const FlightOutcome& o);
+
+// The flight's failure cause (failure_cause()) and what it rests on:
+// {"cause" (null for a success), "held_at_end", "collided_sight"
+// (to_string(ObstacleSight), with a collision only)}, merged into a flight's row.
+[[nodiscard]] nlohmann::json cause_json(const WorldResult& r);
+[[nodiscard]] FailureCause failure_cause(const WorldResult& r) noexcept;
+
+// {"collision_seen": n, ..., "error": n}: every cause, in kFailureCauses order.
+[[nodiscard]] nlohmann::json cause_counts_json(const std::array<int, std::size(kFailureCauses)>& counts);
+// "collision_unseen 2, timeout_moving 1" (the non-zero ones), "none" when all are zero.
+[[nodiscard]] std::string cause_counts_text(const std::array<int, std::size(kFailureCauses)>& counts);
+// Index of a cause in kFailureCauses (kNone: -1).
+[[nodiscard]] int cause_index(FailureCause cause) noexcept;
 
 // One world's summary (`tgboa demo --json`, summary.json without "pipeline").
 [[nodiscard]] nlohmann::json world_result_json(const WorldResult& r, const std::string& transport);
@@ -67,6 +83,8 @@ class WorldStats {
   [[nodiscard]] int collisions() const noexcept { return collisions_; }
   [[nodiscard]] int baseline_successes() const noexcept { return baseline_successes_; }
   [[nodiscard]] int baseline_collisions() const noexcept { return baseline_collisions_; }
+  // Failed flights per cause, in kFailureCauses order.
+  [[nodiscard]] const std::array<int, std::size(kFailureCauses)>& causes() const noexcept { return causes_; }
   // Over max(1, worlds()).
   [[nodiscard]] double success_rate() const noexcept;
   [[nodiscard]] double collision_rate() const noexcept;
@@ -82,11 +100,12 @@ class WorldStats {
   [[nodiscard]] std::uint32_t last_seed() const noexcept;
 
   // {"worlds", "seeds": [first, last], "transport", the four rates, the two
-  // medians, "latency_us", "regions" (region_score_json, when scored)}
-  // (--json, worlds.json).
+  // medians, "causes" (cause_counts_json), "latency_us", "regions"
+  // (region_score_json, when scored)} (--json, worlds.json).
   [[nodiscard]] nlohmann::json summary_json() const;
-  // One row per world added: {"seed", "obstacles", "flight", "replans",
-  // "escapes", "latency_us", "regions"?, "baseline", "error"?} (worlds.json "flights").
+  // One row per world added: {"seed", "obstacles", "flight", "cause",
+  // "held_at_end", "collided_sight"?, "replans", "escapes", "latency_us",
+  // "regions"?, "baseline", "error"?} (worlds.json "flights").
   [[nodiscard]] const nlohmann::json& flights_json() const noexcept { return flights_; }
   // The table the command prints.
   [[nodiscard]] std::string table_text() const;
@@ -99,6 +118,7 @@ class WorldStats {
   int collisions_ = 0;
   int baseline_successes_ = 0;
   int baseline_collisions_ = 0;
+  std::array<int, std::size(kFailureCauses)> causes_{};
   std::vector<double> times_s_;
   std::vector<double> baseline_times_s_;
   core::LatencyHistogram latency_;
