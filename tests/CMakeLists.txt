@@ -29,6 +29,8 @@ add_library(tgboa_test_support STATIC support/synthetic_frames.cpp support/run_p
 # The loopback helpers, for the live tests only (not in the pure-only build).
 if(NOT TGBOA_PURE_ONLY)
   target_sources(tgboa_test_support PRIVATE support/udp_fault_relay.cpp support/rtp_garbage.cpp)
+  # free_udp_port() of the loopback tests is bench::free_udp_port.
+  target_link_libraries(tgboa_test_support PUBLIC tgboa_bench)
 endif()
 target_link_libraries(tgboa_test_support PUBLIC tgboa_vision tgboa_vision_cv tgboa_options ${OpenCV_LIBS})
 target_include_directories(tgboa_test_support PUBLIC ${PROJECT_SOURCE_DIR}/tests ${OpenCV_INCLUDE_DIRS})

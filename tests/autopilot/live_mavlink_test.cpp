@@ -28,6 +28,7 @@
 #include <string>
 #include <vector>
 
+#include "tgboa/bench/udp_port.hpp"
 #include "support/run_process.hpp"
 
 namespace tgboa::autopilot {
@@ -61,18 +62,7 @@ std::string peer_missing() {
   return "";
 }
 
-int free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) return -1;
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  socklen_t len = sizeof addr;
-  const bool ok = ::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0 &&
-                  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len) == 0;
-  ::close(fd);
-  return ok ? ntohs(addr.sin_port) : -1;
-}
+int free_udp_port() { return bench::free_udp_port(); }
 
 std::string read_file(const std::string& path) {
   std::ifstream in(path);

@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "tgboa/bench/udp_port.hpp"
 #include "support/synthetic_frames.hpp"
 #include "tgboa/core/gray_view.hpp"
 #include "tgboa/vision/region_grid.hpp"
@@ -67,24 +68,9 @@ inline std::chrono::nanoseconds reaction_bound(Duration normal) {
   return kUnderTsan ? std::chrono::nanoseconds(std::chrono::seconds(1)) : std::chrono::nanoseconds(normal);
 }
 
-// A UDP port that was free a moment ago: bind port 0 on loopback and ask the
-// kernel which one it gave. The tiny race with other processes is accepted.
-inline int free_udp_port() {
-  const int fd = ::socket(AF_INET, SOCK_DGRAM, 0);
-  if (fd < 0) throw std::runtime_error("socket failed");
-  sockaddr_in addr{};
-  addr.sin_family = AF_INET;
-  addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-  addr.sin_port = 0;
-  if (::bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
-    ::close(fd);
-    throw std::runtime_error("bind failed");
-  }
-  socklen_t len = sizeof addr;
-  ::getsockname(fd, reinterpret_cast<sockaddr*>(&addr), &len);
-  ::close(fd);
-  return ntohs(addr.sin_port);
-}
+// A UDP port that was free a moment ago (bench::free_udp_port: below the
+// kernel's ephemeral range, so no other process's client socket takes it).
+inline int free_udp_port() { return bench::free_udp_port(); }
 
 // Kills the whole test binary if a test outlives `limit`: the last line of
 // defence against a hang (each test also stops its sources itself).
