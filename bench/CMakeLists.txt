@@ -21,4 +21,4 @@ target_link_libraries(signing_bench PRIVATE tgboa_mavlink tgboa_alloc_counter be
 # Blocked-region recall and precision of a profile's vision on still natural frames (docs/robustness.md),
 # and its chain's median time and allocations per frame. A quality measure; no Google Benchmark.
 add_executable(natural_stills natural_stills.cpp)
-target_link_libraries(natural_stills PRIVATE tgboa_app_lib tgboa_world tgboa_alloc_counter)
+target_link_libraries(natural_stills PRIVATE tgboa_app_lib tgboa_world tgboa_alloc_counter ${OpenCV_LIBS})

@@ -17,6 +17,7 @@ vision:
   overlap_tolerance_px: 0   # free iff A = 0 (eq. 1)
   min_contrast_levels: 0    # paper: Otsu's split is always taken, even of a uniform scene
   uniform_object_level: 256 # with a contrast floor: a uniform frame this bright is all obstacle; 256 = never
+  horizon: none             # one Otsu split of the whole frame (section 2.2); level: sky and ground apart
 
 plan:
   distance_m: 10.0     # x_k of Tables 3-5

@@ -96,6 +96,21 @@ BinarizeDecision::Band Binarizer::decide_band(const Histogram& h, Polarity polar
   return band;
 }
 
+namespace {
+// The lowest level with at least half the pixels at or below it; 0 for none.
+int median_level(const Histogram& h) noexcept {
+  std::uint64_t total = 0;
+  for (const auto c : h) total += c;
+  const std::uint64_t half = (total + 1) / 2;
+  std::uint64_t seen = 0;
+  for (int i = 0; i < 256; ++i) {
+    seen += h[static_cast<std::size_t>(i)];
+    if (seen >= half && total > 0) return i;
+  }
+  return 0;
+}
+}  // namespace
+
 int Binarizer::split_row_px(int height_px) const noexcept {
   if (horizon_ == Horizon::kNone) return BinarizeDecision::kNoSplit;
   const double cy = std::isnan(horizon_cy_px_) ? height_px / 2.0 : horizon_cy_px_;
@@ -153,6 +168,17 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   const core::GrayView ground{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes};
   compute_histogram(sky, histogram_);
   compute_histogram(ground, ground_histogram_);
+  if (sky_contrast_levels_ > 0 && !(median_level(histogram_) - median_level(ground_histogram_) >= sky_contrast_levels_ &&
+                                    sky.height_px > 0 && ground.height_px > 0)) {
+    // No daylight sky above a darker ground (a flat scene, or a view the
+    // obstacles fill): the sky's polarity would be wrong, so one image.
+    for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
+    const BinarizeDecision::Band b = decide_band(histogram_, polarity_);
+    d.threshold = b.threshold;
+    d.fill = b.fill;
+    d.dark = b.dark;
+    return d;
+  }
   const BinarizeDecision::Band s = decide_band(histogram_, sky_polarity_);
   d.threshold = s.threshold;
   d.fill = s.fill;

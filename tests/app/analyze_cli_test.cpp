@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,6 +12,13 @@
 
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
+#include "tgboa/app/profile.hpp"
+#include "tgboa/plan/frame_analyzer.hpp"
+#include "tgboa/vision/components.hpp"
+#include "tgboa/vision/correlator.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
+#include "tgboa/world/world_camera.hpp"
+#include "tgboa/world/world_generator.hpp"
 
 namespace tgboa::app {
 namespace {
@@ -137,6 +146,65 @@ TEST_F(AnalyzeCli, BundledSampleRunsOnTheDefaultProfile) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = json_lines(r.out).at(0);
   EXPECT_EQ(j["free"], nlohmann::json({2, 3, 4, 5, 6, 7, 8}));
+}
+
+// Still natural frames (the world camera's, written as PNG) through the CLI
+// with the natural profile: the level camera's horizon is the middle row, the
+// regions are those the in-process chain decides, and over the frames the
+// profile blocks fewer regions wrongly than the paper's (whose Otsu split
+// takes the bright sky for the object) and misses no more.
+TEST_F(AnalyzeCli, NaturalProfileOnStillNaturalFramesSplitsAtTheMiddleRow) {
+  const std::string natural_yaml = kSource + "/pipelines/natural.yaml";
+  const Profile natural = load_profile(natural_yaml);
+  world::RenderParams render = natural.render;
+  const world::World w = world::generate_world(natural.world, 5003);
+  world::WorldCamera camera(natural.camera, 640, 480, render, 7);
+  const vision::RegionGrid grid(640, 480, natural.vision.grid_rows, natural.vision.grid_cols);
+  int wrong_natural = 0;
+  int wrong_paper = 0;
+  int missed_natural = 0;
+  int missed_paper = 0;
+  for (int k = 0; k < 4; ++k) {
+    const Eigen::Vector3d at = w.start_m + (k / 5.0) * (w.goal_m - w.start_m);
+    cv::Mat gray;
+    camera.render(w, at, std::atan2(w.goal_m.y() - w.start_m.y(), w.goal_m.x() - w.start_m.x()),
+                  static_cast<std::uint64_t>(k), gray);
+    const std::string img = dir_ + "/natural" + std::to_string(k) + ".png";
+    ASSERT_TRUE(cv::imwrite(img, gray));
+    // The truth's regions, through the natural profile's labeller and correlator.
+    vision::ComponentLabeller labeller(640, 480);
+    vision::RegionCorrelator correlator(natural.vision);
+    correlator.reserve(640, 480);
+    vision::Occupancy truth;
+    correlator.process(labeller.process(vision::gray_view_of(camera.truth_mask())), grid, truth);
+    const auto r = run_command(shell_quote(kCli) + " analyze --json --config " + shell_quote(natural_yaml) + " " +
+                               shell_quote(img));
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = json_lines(r.out).at(0);
+    const auto paper = run_command(shell_quote(kCli) + " analyze --json " + shell_quote(img));
+    ASSERT_EQ(paper.exit_code, 0) << paper.err;
+    const auto jp = json_lines(paper.out).at(0);
+    plan::FrameAnalyzer in_process(natural.vision, natural.camera, natural.plan);
+    const plan::FrameAnalysis& a = in_process.analyze(vision::gray_view_of(gray));
+    EXPECT_EQ(a.decision.split_row_px, 240);
+    for (int i = 0; i < grid.region_count(); ++i) {
+      const bool free = j["regions"][static_cast<std::size_t>(i)]["free"].get<bool>();
+      const bool paper_free = jp["regions"][static_cast<std::size_t>(i)]["free"].get<bool>();
+      EXPECT_EQ(free, a.occupancy.is_free(i)) << "frame " << k << " region " << i;
+      wrong_natural += (!free && truth.is_free(i)) ? 1 : 0;
+      wrong_paper += (!paper_free && truth.is_free(i)) ? 1 : 0;
+      missed_natural += (free && !truth.is_free(i)) ? 1 : 0;
+      missed_paper += (paper_free && !truth.is_free(i)) ? 1 : 0;
+    }
+  }
+  EXPECT_LT(wrong_natural, wrong_paper);
+  EXPECT_LE(missed_natural, missed_paper);
+  std::printf("4 natural frames: natural profile %d false blocks, %d misses; paper profile %d, %d\n", wrong_natural,
+              missed_natural, wrong_paper, missed_paper);
+  const auto text = run_command(shell_quote(kCli) + " analyze --config " + shell_quote(natural_yaml) + " " +
+                                shell_quote(dir_ + "/natural0.png"));
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("above row 240; ground each row against its median"), std::string::npos) << text.out;
 }
 
 }  // namespace

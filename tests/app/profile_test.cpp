@@ -19,6 +19,18 @@ TEST(Profile, DemoYamlOnThePaperProfileEqualsTheBuiltInDemoProfile) {
   EXPECT_NE(core::params_to_json(demo_profile()), core::params_to_json(Profile{}));
 }
 
+TEST(Profile, NaturalYamlSplitsAtTheHorizonAndRendersNaturalScenes) {
+  const Profile natural = load_demo_profile(std::string(TGBOA_SOURCE_DIR) + "/pipelines/natural.yaml");
+  EXPECT_EQ(natural.vision.horizon, vision::Horizon::kLevel);
+  EXPECT_EQ(natural.vision.ground_threshold, vision::GroundThreshold::kRowMedian);
+  EXPECT_EQ(natural.render.style, world::RenderStyle::kNatural);
+  // Only vision and render differ from the demo profile.
+  Profile same = natural;
+  same.vision = demo_profile().vision;
+  same.render = demo_profile().render;
+  EXPECT_EQ(core::params_to_json(same), core::params_to_json(demo_profile()));
+}
+
 TEST(Profile, ConfigurationReferenceIsUpToDate) {
   // docs/configuration.md embeds the generated table; regenerate it with
   // `tgboa params --markdown` when this fails.

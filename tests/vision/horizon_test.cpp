@@ -7,7 +7,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <vector>
 #include <opencv2/imgproc.hpp>
 #include <string>
 
@@ -120,8 +122,27 @@ cv::Mat opencv_rows(const cv::Mat& band, const VisionParams& p) {
   return out;
 }
 
+// The lower median of a band's pixels (element ceil(n/2) - 1 in order).
+int band_median(const cv::Mat& band) {
+  std::vector<std::uint8_t> v;
+  for (int y = 0; y < band.rows; ++y) v.insert(v.end(), band.ptr(y), band.ptr(y) + band.cols);
+  const std::size_t at = (v.size() + 1) / 2 - 1;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(at), v.end());
+  return v[at];
+}
+
+// Whether the frame is split: a horizon, and with a sky contrast, a sky band
+// whose median is that much above the ground band's.
+bool opencv_splits(const cv::Mat& gray, const VisionParams& p, double cy) {
+  if (p.horizon == Horizon::kNone) return false;
+  if (p.sky_contrast_levels == 0) return true;
+  const int split = std::clamp(static_cast<int>(std::ceil((std::isnan(cy) ? gray.rows / 2.0 : cy) - 0.5)), 0, gray.rows);
+  if (split == 0 || split == gray.rows) return false;
+  return band_median(gray.rowRange(0, split)) - band_median(gray.rowRange(split, gray.rows)) >= p.sky_contrast_levels;
+}
+
 cv::Mat opencv_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
-  if (p.horizon == Horizon::kNone) {
+  if (!opencv_splits(gray, p, cy)) {
     return opencv_band(gray, p.polarity, p.min_contrast_levels, p.uniform_object_level);
   }
   const int split = split_of(cy, gray.rows);
@@ -250,6 +271,47 @@ TEST(Horizon, TheGroundRowByRowAgainstItsMedianAsOpenCvSortsIt) {
   p.row_median_floor_levels = 20;
   expect_same(flat, p, std::nan(""), "flat");
   EXPECT_EQ(cv::countNonZero(our_mask(flat, p, std::nan(""))), 1);  // 125 is out, 110 within the floor
+}
+
+TEST(Horizon, WithoutASkyBrighterThanTheGroundTheFrameIsOneImage) {
+  VisionParams p = level_params();
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  p.sky_contrast_levels = 30;
+  p.min_contrast_levels = 20;
+  // A natural-like view splits (its sky is well above its ground) ...
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const cv::Mat g = natural_like(640, 480, 240, seed);
+    ASSERT_TRUE(opencv_splits(g, p, std::nan(""))) << seed;
+    expect_same(g, p, std::nan(""), "natural " + std::to_string(seed));
+    Binarizer b(p);
+    EXPECT_EQ(b.decide(gray_view_of(g)).split_row_px, 240);
+  }
+  // ... a flat one (bright objects on a dark noisy background) is one image
+  // with the frame's polarity, as without a horizon; so is a view whose top
+  // is darker than its bottom.
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    cv::RNG rng(seed);
+    cv::Mat g(480, 640, CV_8UC1);
+    rng.fill(g, cv::RNG::UNIFORM, 33, 58);
+    for (int k = 0; k < 3; ++k) {
+      cv::rectangle(g, cv::Rect(rng.uniform(0, 500), rng.uniform(0, 300), rng.uniform(20, 140), rng.uniform(40, 180)),
+                    cv::Scalar(205), cv::FILLED);
+    }
+    ASSERT_FALSE(opencv_splits(g, p, std::nan(""))) << seed;
+    expect_same(g, p, std::nan(""), "flat " + std::to_string(seed));
+    Binarizer b(p);
+    EXPECT_EQ(b.decide(gray_view_of(g)).split_row_px, BinarizeDecision::kNoSplit);
+    VisionParams none = p;
+    none.horizon = Horizon::kNone;
+    none.ground_threshold = GroundThreshold::kOtsu;
+    EXPECT_EQ(cv::countNonZero(our_mask(g, p, std::nan("")) != our_mask(g, none, std::nan(""))), 0);
+  }
+  const cv::Mat upside_down = [] {
+    cv::Mat f;
+    cv::flip(natural_like(640, 480, 240, 9), f, 0);
+    return f;
+  }();
+  expect_same(upside_down, p, std::nan(""), "upside down");
 }
 
 TEST(Horizon, RowMedianNeedsAHorizon) {

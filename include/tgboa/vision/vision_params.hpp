@@ -61,6 +61,7 @@ struct VisionParams {
   Horizon horizon = Horizon::kNone;
   Polarity sky_polarity = Polarity::kDark;
   Polarity ground_polarity = Polarity::kMinority;
+  int sky_contrast_levels = 0;
   GroundThreshold ground_threshold = GroundThreshold::kOtsu;
   double row_median_k = 2.0;
   int row_median_floor_levels = 20;
@@ -93,6 +94,10 @@ struct VisionParams {
     v.choice("ground_polarity", ground_polarity, kPolarityChoices,
              "With horizon: level, which Otsu class of the ground band is an object (minority: obstacles there are "
              "darker or brighter than the ground)");
+    v.integer("sky_contrast_levels", sky_contrast_levels, {0, 255}, "grey levels",
+              "With horizon: level, the split is made only when the sky band's median is at least this much "
+              "brighter than the ground band's (there is a daylight sky to see); otherwise the frame is one image, "
+              "as with horizon: none. 0 always splits");
     v.choice("ground_threshold", ground_threshold, kGroundThresholdChoices,
              "With horizon: level, how the ground band is thresholded: otsu (one split of the band) or row_median "
              "(each row against its median: objects differ from it by more than row_median_k robust sigmas, "
