@@ -168,8 +168,15 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   const core::GrayView ground{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes};
   compute_histogram(sky, histogram_);
   compute_histogram(ground, ground_histogram_);
-  if (sky_contrast_levels_ > 0 && !(median_level(histogram_) - median_level(ground_histogram_) >= sky_contrast_levels_ &&
-                                    sky.height_px > 0 && ground.height_px > 0)) {
+  bool sky_seen = sky.height_px > 0 && ground.height_px > 0;
+  if (sky_contrast_levels_ > 0 && sky_seen) {
+    const double contrast = median_level(histogram_) - median_level(ground_histogram_);
+    sky_contrast_average_ = std::isnan(sky_contrast_average_)
+                                ? contrast
+                                : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
+    sky_seen = sky_contrast_average_ >= sky_contrast_levels_;
+  }
+  if (sky_contrast_levels_ > 0 && !sky_seen) {
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
     for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];

@@ -314,6 +314,47 @@ TEST(Horizon, WithoutASkyBrighterThanTheGroundTheFrameIsOneImage) {
   expect_same(upside_down, p, std::nan(""), "upside down");
 }
 
+TEST(Horizon, TheSkyTestAveragedOverFramesRidesOutADarkenedSky) {
+  VisionParams p = level_params();
+  p.sky_contrast_levels = 30;
+  p.sky_contrast_frames = 30;
+  // Daylight views, then views whose sky a near dark obstacle fills, then
+  // daylight again.
+  std::vector<cv::Mat> frames;
+  for (std::uint64_t seed = 1; seed <= 30; ++seed) {
+    cv::Mat g = natural_like(320, 240, 120, seed);
+    if (seed > 10 && seed <= 14) g.rowRange(0, 120).setTo(cv::Scalar(50));
+    frames.push_back(g);
+  }
+  Binarizer smoothed(p);
+  VisionParams single = p;
+  single.sky_contrast_frames = 1;
+  Binarizer per_frame(single);
+  double average = std::nan("");
+  int smoothed_unsplit = 0;
+  int per_frame_unsplit = 0;
+  for (const cv::Mat& g : frames) {
+    const double contrast = band_median(g.rowRange(0, 120)) - band_median(g.rowRange(120, 240));
+    average = std::isnan(average) ? contrast : average + (contrast - average) / p.sky_contrast_frames;
+    const bool expect_split = average >= p.sky_contrast_levels;
+    const BinarizeDecision ds = smoothed.decide(gray_view_of(g));
+    EXPECT_EQ(ds.split_row_px != BinarizeDecision::kNoSplit, expect_split);
+    smoothed_unsplit += ds.split_row_px == BinarizeDecision::kNoSplit ? 1 : 0;
+    per_frame_unsplit += per_frame.decide(gray_view_of(g)).split_row_px == BinarizeDecision::kNoSplit ? 1 : 0;
+  }
+  EXPECT_EQ(smoothed_unsplit, 0);   // the dark-sky frames stay split ...
+  EXPECT_EQ(per_frame_unsplit, 4);  // ... which frame by frame they are not
+  // A flat flight never splits, averaged or not.
+  Binarizer flat(p);
+  for (std::uint64_t seed = 1; seed <= 12; ++seed) {
+    cv::RNG rng(seed);
+    cv::Mat g(240, 320, CV_8UC1);
+    rng.fill(g, cv::RNG::UNIFORM, 33, 58);
+    cv::rectangle(g, cv::Rect(40, 30, 60, 150), cv::Scalar(205), cv::FILLED);
+    EXPECT_EQ(flat.decide(gray_view_of(g)).split_row_px, BinarizeDecision::kNoSplit);
+  }
+}
+
 TEST(Horizon, RowMedianNeedsAHorizon) {
   VisionParams p;
   p.ground_threshold = GroundThreshold::kRowMedian;

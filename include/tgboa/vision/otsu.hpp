@@ -95,6 +95,7 @@ class Binarizer {
     ground_polarity_ = params.ground_polarity;
     horizon_cy_px_ = horizon_cy_px;
     sky_contrast_levels_ = params.sky_contrast_levels;
+    sky_contrast_frames_ = params.sky_contrast_frames;
     ground_threshold_ = params.ground_threshold;
     row_median_k_ = params.row_median_k;
     row_median_floor_levels_ = params.row_median_floor_levels;
@@ -129,8 +130,9 @@ class Binarizer {
 
   // The row where the ground band begins in a frame this tall: the horizon
   // of a level camera, clamped to [0, height]; kNoSplit without a horizon.
-  // (A frame without a sky brighter than its ground by sky_contrast_levels
-  // is still decided unsplit: the decision's split_row_px says.)
+  // (A frame without a sky brighter than its ground by sky_contrast_levels,
+  // averaged over sky_contrast_frames, is still decided unsplit: the
+  // decision's split_row_px says.)
   [[nodiscard]] int split_row_px(int height_px) const noexcept;
 
   // Whether the last frame (any band of it) fell below the contrast floor.
@@ -153,6 +155,9 @@ class Binarizer {
   Polarity ground_polarity_ = Polarity::kMinority;
   double horizon_cy_px_ = std::numeric_limits<double>::quiet_NaN();
   int sky_contrast_levels_ = 0;
+  int sky_contrast_frames_ = 1;
+  // The running average of sky median - ground median (NaN before the first frame).
+  double sky_contrast_average_ = std::numeric_limits<double>::quiet_NaN();
   GroundThreshold ground_threshold_ = GroundThreshold::kOtsu;
   double row_median_k_ = 2.0;
   int row_median_floor_levels_ = 20;

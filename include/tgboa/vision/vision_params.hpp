@@ -62,6 +62,7 @@ struct VisionParams {
   Polarity sky_polarity = Polarity::kDark;
   Polarity ground_polarity = Polarity::kMinority;
   int sky_contrast_levels = 0;
+  int sky_contrast_frames = 1;
   GroundThreshold ground_threshold = GroundThreshold::kOtsu;
   double row_median_k = 2.0;
   int row_median_floor_levels = 20;
@@ -98,6 +99,11 @@ struct VisionParams {
               "With horizon: level, the split is made only when the sky band's median is at least this much "
               "brighter than the ground band's (there is a daylight sky to see); otherwise the frame is one image, "
               "as with horizon: none. 0 always splits");
+    v.integer("sky_contrast_frames", sky_contrast_frames, {1, 100000}, "frames",
+              "The sky test looks at the sky-minus-ground median difference averaged over about this many frames "
+              "(an exponential average, per binarizer: a flight's frames, or analyze's images in order): a near "
+              "obstacle that darkens the sky for a moment does not turn a daylight scene into a flat one. 1: "
+              "each frame alone");
     v.choice("ground_threshold", ground_threshold, kGroundThresholdChoices,
              "With horizon: level, how the ground band is thresholded: otsu (one split of the band) or row_median "
              "(each row against its median: objects differ from it by more than row_median_k robust sigmas, "
