@@ -153,13 +153,16 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept { return
 BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) noexcept {
   low_contrast_ = false;
   BinarizeDecision d;
-  const int split = split_row_px(gray.height_px);
-  if (split == BinarizeDecision::kNoSplit) {
-    compute_histogram(gray, histogram_);
-    const BinarizeDecision::Band b = decide_band(histogram_, polarity_);
+  // The decision's first band: the whole frame, or the sky band.
+  const auto first_band = [&d](const BinarizeDecision::Band& b) {
     d.threshold = b.threshold;
     d.fill = b.fill;
     d.dark = b.dark;
+  };
+  const int split = split_row_px(gray.height_px);
+  if (split == BinarizeDecision::kNoSplit) {
+    compute_histogram(gray, histogram_);
+    first_band(decide_band(histogram_, polarity_));
     return d;
   }
   // Each band's histogram on its own rows; an empty band decides "no
@@ -180,16 +183,10 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
     for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
-    const BinarizeDecision::Band b = decide_band(histogram_, polarity_);
-    d.threshold = b.threshold;
-    d.fill = b.fill;
-    d.dark = b.dark;
+    first_band(decide_band(histogram_, polarity_));
     return d;
   }
-  const BinarizeDecision::Band s = decide_band(histogram_, sky_polarity_);
-  d.threshold = s.threshold;
-  d.fill = s.fill;
-  d.dark = s.dark;
+  first_band(decide_band(histogram_, sky_polarity_));
   d.split_row_px = split;
   d.ground = decide_band(ground_histogram_, ground_polarity_);
   if (ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0) {
