@@ -56,19 +56,26 @@ void ComponentLabeller::begin_frame(int width_px, int height_px) noexcept {
   runs_count_ = 0;
 }
 
-void ComponentLabeller::collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept {
+template <class Extract>
+void ComponentLabeller::collect_with(const core::GrayView& image, int y_begin, Extract&& extract) noexcept {
   const auto row_max = static_cast<std::size_t>((image.width_px + 1) / 2);
   detail::RunSink sink{runs_.data(), runs_.size(), runs_count_, row_offsets_.data()};
   int y = y_begin;
   // The kernel stops before a row that might not fit; grow (rarely: noise)
   // and resume there.
-  while ((y = detail::extract_runs(image, t, dark, y, sink)) < image.height_px) {
+  while ((y = extract(image, y, sink)) < image.height_px) {
     ++growths_;
     grow_runs(std::max(2 * runs_.size(), static_cast<std::size_t>(sink.count) + row_max));
     sink.runs = runs_.data();
     sink.capacity = runs_.size();
   }
   runs_count_ = sink.count;
+}
+
+void ComponentLabeller::collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept {
+  collect_with(image, y_begin, [t, dark](const core::GrayView& im, int y, detail::RunSink& sink) {
+    return detail::extract_runs(im, t, dark, y, sink);
+  });
 }
 
 ComponentSet ComponentLabeller::process(const core::GrayView& mask) noexcept {
@@ -87,20 +94,12 @@ ComponentSet ComponentLabeller::process(const core::GrayView& gray, const Binari
 void ComponentLabeller::collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band,
                                      const RowBounds* rows, int y_begin, int y_end) noexcept {
   switch (band.fill) {
-    case BinarizeDecision::Fill::kRows: {
-      const core::GrayView image{gray.data, gray.width_px, y_end, gray.stride_bytes};
-      const auto row_max = static_cast<std::size_t>((gray.width_px + 1) / 2);
-      detail::RunSink sink{runs_.data(), runs_.size(), runs_count_, row_offsets_.data()};
-      int y = y_begin;
-      while ((y = detail::extract_runs_outside(image, rows->lo.data(), rows->hi.data(), y, sink)) < y_end) {
-        ++growths_;
-        grow_runs(std::max(2 * runs_.size(), static_cast<std::size_t>(sink.count) + row_max));
-        sink.runs = runs_.data();
-        sink.capacity = runs_.size();
-      }
-      runs_count_ = sink.count;
+    case BinarizeDecision::Fill::kRows:
+      collect_with(core::GrayView{gray.data, gray.width_px, y_end, gray.stride_bytes}, y_begin,
+                   [rows](const core::GrayView& im, int y, detail::RunSink& sink) {
+                     return detail::extract_runs_outside(im, rows->lo.data(), rows->hi.data(), y, sink);
+                   });
       break;
-    }
     case BinarizeDecision::Fill::kThreshold:
       collect_runs(core::GrayView{gray.data, gray.width_px, y_end, gray.stride_bytes},
                    static_cast<std::uint8_t>(std::clamp(band.threshold, 0, 255)), band.dark, y_begin);

@@ -97,6 +97,10 @@ class ComponentLabeller {
 
  private:
   void begin_frame(int width_px, int height_px) noexcept;
+  // Appends the runs extract(image, y, sink) finds from row y_begin on
+  // (a simd_rows kernel), growing the buffers whenever it stops early.
+  template <class Extract>
+  void collect_with(const core::GrayView& image, int y_begin, Extract&& extract) noexcept;
   // Runs of image rows y_begin.. where p > t (dark: p <= t), appended to
   // those collected so far, grown as needed.
   void collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept;
