@@ -1,8 +1,11 @@
-// natural_stills [--config FILE] [--worlds N] [--seed S] [--frames-per-world K] [--figure OUT.png]
+// natural_stills [--config FILE] [--worlds N] [--seed S] [--frames-per-world K] [--style natural|flat]
+//                [--figure OUT.png]
 //
 // How well a profile's vision sees natural scenes, on still frames: K views
 // along the straight line from start to goal of N seeded worlds, rendered by
-// the world camera in the natural style (whatever the profile's render.style),
+// the world camera in the natural style (whatever the profile's render.style;
+// --style flat renders the profile's flat silhouettes instead, as for the
+// low-contrast case of docs/robustness.md),
 // each decided by the profile's vision chain (binarize, label, correlate) and
 // scored region by region against the camera's truth mask put through the
 // same labeller and correlator (minimum area, margin, tolerance), as
@@ -34,6 +37,7 @@
 #include "tgboa/vision/correlator.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/otsu.hpp"
+#include "tgboa/vision/prefilter.hpp"
 #include "tgboa/vision/region_grid.hpp"
 #include "tgboa/world/world_camera.hpp"
 #include "tgboa/world/world_generator.hpp"
@@ -47,6 +51,7 @@ struct Options {
   int worlds = 30;
   std::uint32_t seed = 5000;
   int frames_per_world = 6;
+  world::RenderStyle style = world::RenderStyle::kNatural;
   std::string figure;
 };
 
@@ -66,7 +71,8 @@ Options parse(int argc, char** argv) {
     const std::string a = argv[i];
     if (i + 1 >= argc) {
       std::fprintf(stderr,
-                   "natural_stills: %s: missing value (options: --config --worlds --seed --frames-per-world --figure)\n",
+                   "natural_stills: %s: missing value (options: --config --worlds --seed --frames-per-world --style "
+                   "--figure)\n",
                    a.c_str());
       std::exit(2);
     }
@@ -77,6 +83,15 @@ Options parse(int argc, char** argv) {
       o.worlds = parse_int("--worlds", v, 1, 100000);
     } else if (a == "--seed") {
       o.seed = static_cast<std::uint32_t>(parse_int("--seed", v, 0, 1 << 30));
+    } else if (a == "--style") {
+      if (std::string(v) == "natural") {
+        o.style = world::RenderStyle::kNatural;
+      } else if (std::string(v) == "flat") {
+        o.style = world::RenderStyle::kFlat;
+      } else {
+        std::fprintf(stderr, "natural_stills: --style: expected natural or flat, got '%s'\n", v);
+        std::exit(2);
+      }
     } else if (a == "--figure") {
       o.figure = v;
     } else if (a == "--frames-per-world") {
@@ -134,12 +149,13 @@ int main(int argc, char** argv) try {
   const Options o = parse(argc, argv);
   app::Profile p = app::load_demo_profile(o.config);
   world::RenderParams render = p.render;
-  render.style = world::RenderStyle::kNatural;
+  render.style = o.style;
   constexpr int kW = 640;
   constexpr int kH = 480;
   const vision::RegionGrid grid(kW, kH, p.vision.grid_rows, p.vision.grid_cols);
   vision::Binarizer binarizer(p.vision, p.camera.cy_px);
   vision::ComponentLabeller labeller(kW, kH);
+  core::ImageBuffer filtered(kW, kH);
   vision::RegionCorrelator correlator(p.vision);
   correlator.reserve(kW, kH);
   vision::ComponentLabeller truth_labeller(kW, kH);
@@ -164,8 +180,9 @@ int main(int argc, char** argv) try {
       vision::Occupancy decided;
       const std::uint64_t allocs_before = bench::allocation_count();
       const auto t0 = std::chrono::steady_clock::now();
-      const vision::BinarizeDecision d = binarizer.decide(vision::gray_view_of(gray));
-      correlator.process(labeller.process(vision::gray_view_of(gray), d), grid, decided);
+      const core::GrayView seen = vision::prefiltered(p.vision.prefilter, vision::gray_view_of(gray), filtered);
+      const vision::BinarizeDecision d = binarizer.decide(seen);
+      correlator.process(labeller.process(seen, d), grid, decided);
       const auto t1 = std::chrono::steady_clock::now();
       allocations += bench::allocation_count() - allocs_before;
       chain_us.push_back(std::chrono::duration<double, std::micro>(t1 - t0).count());
@@ -175,8 +192,9 @@ int main(int argc, char** argv) try {
       for (int r = 0; r < 3; ++r) {
         vision::Occupancy again;
         const auto a0 = std::chrono::steady_clock::now();
-        const vision::BinarizeDecision d2 = binarizer.decide(vision::gray_view_of(gray));
-        correlator.process(labeller.process(vision::gray_view_of(gray), d2), grid, again);
+        const core::GrayView seen2 = vision::prefiltered(p.vision.prefilter, vision::gray_view_of(gray), filtered);
+        const vision::BinarizeDecision d2 = binarizer.decide(seen2);
+        correlator.process(labeller.process(seen2, d2), grid, again);
         const auto a1 = std::chrono::steady_clock::now();
         best_us = std::min(best_us, std::chrono::duration<double, std::micro>(a1 - a0).count());
       }
@@ -198,8 +216,9 @@ int main(int argc, char** argv) try {
   std::sort(chain_us.begin(), chain_us.end());
   std::sort(warm_us.begin(), warm_us.end());
   const auto ratio = [](long a, long b) { return b > 0 ? static_cast<double>(a) / static_cast<double>(b) : 1.0; };
-  std::printf("profile %s: %d worlds from seed %u, %zu natural frames at %dx%d\n",
-              o.config.empty() ? "demo" : o.config.c_str(), o.worlds, o.seed, chain_us.size(), kW, kH);
+  std::printf("profile %s: %d worlds from seed %u, %zu %s frames at %dx%d\n",
+              o.config.empty() ? "demo" : o.config.c_str(), o.worlds, o.seed, chain_us.size(),
+              o.style == world::RenderStyle::kNatural ? "natural" : "flat", kW, kH);
   std::printf("blocked regions: recall %.3f, precision %.3f (true blocked %ld, false blocked %ld, missed %ld, "
               "true free %ld)\n",
               ratio(score.true_blocked, score.true_blocked + score.missed),

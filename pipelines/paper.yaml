@@ -9,6 +9,7 @@ camera:
   cy_px: auto          # image centre, H/2
 
 vision:
+  prefilter: none      # each pixel thresholded as it is (section 2.2); box3: a 3x3 mean first
   polarity: bright     # objects are white in the Otsu binary image (section 2.2)
   min_object_area_px: 0
   safety_margin_px: 0

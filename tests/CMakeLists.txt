@@ -42,8 +42,8 @@ tgboa_add_test(core_test SOURCES core/params_test.cpp core/latency_histogram_tes
                core/pacer_test.cpp core/printable_test.cpp core/key_file_test.cpp LIBS tgboa_core LABELS unit)
 tgboa_add_test(vision_test SOURCES vision/otsu_test.cpp vision/components_test.cpp vision/region_grid_test.cpp
                vision/correlator_test.cpp vision/gray_view_of_test.cpp vision/fused_label_test.cpp
-               vision/horizon_test.cpp
-               LIBS tgboa_vision tgboa_vision_cv ${OpenCV_LIBS} tgboa_bench tgboa_alloc_counter LABELS unit)
+               vision/horizon_test.cpp vision/prefilter_test.cpp
+               LIBS tgboa_vision tgboa_vision_cv tgboa_plan ${OpenCV_LIBS} tgboa_bench tgboa_alloc_counter LABELS unit)
 tgboa_add_test(plan_test SOURCES plan/trajectory_test.cpp plan/selector_test.cpp plan/paper_experiments_test.cpp
                LIBS tgboa_plan LABELS unit)
 # The pure-only build (TGBOA_PURE_ONLY) has the unit tests of the pure libraries alone: the

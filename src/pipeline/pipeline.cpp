@@ -19,6 +19,7 @@
 #include "tgboa/pipeline/simulated_vehicle.hpp"
 #include "tgboa/plan/trajectory_planner.hpp"
 #include "tgboa/vision/otsu.hpp"
+#include "tgboa/vision/prefilter.hpp"
 
 namespace tgboa::pipeline {
 
@@ -374,14 +375,15 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
       stage_loop(s, s.to_binarize, &s.to_label, [&](FrameSlot& slot, SlotIndex) {
         // The decision alone: the label stage thresholds the frame as it
         // extracts runs, so no mask is written and read back in between.
-        slot.decision = binarizer.decide(slot.gray.view(), slot.row_bounds);
+        slot.vision_gray = vision::prefiltered(config.vision.prefilter, slot.gray.view(), slot.filtered);
+        slot.decision = binarizer.decide(slot.vision_gray, slot.row_bounds);
         slot.threshold = slot.decision.threshold;
         slot.t.binarized_ns = core::monotonic_ns();
       });
     }, nice);
     threads.start("label", [&] {
       stage_loop(s, s.to_label, &s.to_correlate, [&](FrameSlot& slot, SlotIndex) {
-        slot.components = slot.labeller.process(slot.gray.view(), slot.decision);
+        slot.components = slot.labeller.process(slot.vision_gray, slot.decision);
         slot.t.labelled_ns = core::monotonic_ns();
       });
     }, nice);

@@ -2,6 +2,8 @@
 
 #include <chrono>
 
+#include "tgboa/vision/prefilter.hpp"
+
 namespace tgboa::plan {
 
 namespace {
@@ -29,6 +31,7 @@ void FrameAnalyzer::prepare(int width_px, int height_px) {
   planner_ = std::move(planner);  // the old planner refers to the old grid: replace it first
   grid_ = std::move(grid);
   labeller_.reserve(width_px, height_px);
+  filtered_.reserve(width_px, height_px);
   correlator_.reserve(width_px, height_px);
 }
 
@@ -37,11 +40,12 @@ const FrameAnalysis& FrameAnalyzer::analyze(const core::GrayView& gray, int forc
   const auto t0 = Clock::now();
   // As the pipeline's stages: the decision, then the labeller thresholds the
   // frame itself while it extracts runs (no mask is written).
-  const vision::BinarizeDecision decision = binarizer_.decide(gray);
+  const core::GrayView seen = vision::prefiltered(vision_params_.prefilter, gray, filtered_);
+  const vision::BinarizeDecision decision = binarizer_.decide(seen);
   result_.threshold = decision.threshold;
   result_.decision = decision;
   const auto t1 = Clock::now();
-  result_.components = labeller_.process(gray, decision);
+  result_.components = labeller_.process(seen, decision);
   const auto t2 = Clock::now();
   correlator_.process(result_.components, *grid_, result_.occupancy);
   const auto t3 = Clock::now();

@@ -68,7 +68,7 @@ int otsu_threshold(const core::GrayView& gray) noexcept {
   return otsu_threshold(h);
 }
 
-BinarizeDecision::Band Binarizer::decide_band(const Histogram& h, Polarity polarity) noexcept {
+BinarizeDecision::Band Binarizer::decide_band(const Histogram& h, Polarity polarity, int min_contrast_levels) noexcept {
   BinarizeDecision::Band band;
   band.threshold = otsu_threshold(h);
   double above = 0.0;
@@ -79,9 +79,9 @@ BinarizeDecision::Band Binarizer::decide_band(const Histogram& h, Polarity polar
   }
   // Minority: the smaller class is the object; a tie keeps the paper's bright.
   band.dark = polarity == Polarity::kDark || (polarity == Polarity::kMinority && 2.0 * above > count);
-  if (min_contrast_levels_ > 0) {
+  if (min_contrast_levels > 0) {
     const ClassMeans m = class_means(h, band.threshold);
-    if (m.above - m.below < min_contrast_levels_) {
+    if (m.above - m.below < min_contrast_levels) {
       low_contrast_ = true;
       double weighted = 0.0;
       for (std::size_t i = 0; i < h.size(); ++i) weighted += static_cast<double>(i) * static_cast<double>(h[i]);
@@ -162,7 +162,7 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   const int split = split_row_px(gray.height_px);
   if (split == BinarizeDecision::kNoSplit) {
     compute_histogram(gray, histogram_);
-    first_band(decide_band(histogram_, polarity_));
+    first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
     return d;
   }
   // Each band's histogram on its own rows; an empty band decides "no
@@ -183,12 +183,12 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
     for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
-    first_band(decide_band(histogram_, polarity_));
+    first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
     return d;
   }
-  first_band(decide_band(histogram_, sky_polarity_));
+  first_band(decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
   d.split_row_px = split;
-  d.ground = decide_band(ground_histogram_, ground_polarity_);
+  d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
   if (ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0) {
     const auto height = static_cast<std::size_t>(gray.height_px);
     if (rows.lo.size() < height) {

@@ -159,6 +159,61 @@ void ThresholdRows(const core::GrayView& gray, std::uint8_t t, bool dark, std::u
   }
 }
 
+// 3x3 box mean with replicated edges: each block's vertical sums are made
+// once (u16: at most 3 x 255 per column, 9 x 255 + 4 for the row of three),
+// then each output is three of them. (s + 4) / 9 is round-to-nearest (s / 9
+// never ends in .5) and equals ((s + 4) * 7282) >> 16 for s + 4 <= 2299:
+// 7282 / 65536 exceeds 1/9 by 1 / 589824, under 0.004 at the largest sum.
+void Box3Impl(const core::GrayView& src, std::uint8_t* dst, std::size_t dst_stride) {
+  const hn::ScalableTag<std::uint16_t> d16;
+  const hn::Rebind<std::uint8_t, decltype(d16)> d8;
+  const hn::RebindToSigned<decltype(d16)> di16;
+  const std::size_t lanes = hn::Lanes(d16);
+  const auto width = static_cast<std::size_t>(src.width_px);
+  const auto four = hn::Set(d16, 4);
+  const auto ninth = hn::Set(d16, 7282);
+  // vsum[i] is the column sum at x = base - 1 + i.
+  alignas(64) std::array<std::uint16_t, kBlockPx + 2> vsum;
+  for (int y = 0; y < src.height_px; ++y) {
+    const std::uint8_t* HWY_RESTRICT r0 = src.row(y > 0 ? y - 1 : 0);
+    const std::uint8_t* HWY_RESTRICT r1 = src.row(y);
+    const std::uint8_t* HWY_RESTRICT r2 = src.row(y + 1 < src.height_px ? y + 1 : y);
+    std::uint8_t* HWY_RESTRICT out = dst + static_cast<std::size_t>(y) * dst_stride;
+    for (std::size_t base = 0; base < width; base += kBlockPx) {
+      const std::size_t n = std::min(kBlockPx, width - base);
+      // Columns base - 1 .. base + n that exist; the missing edge column is the nearest one.
+      const std::size_t first = base > 0 ? base - 1 : 0;
+      const std::size_t last = std::min(base + n, width - 1);
+      std::uint16_t* HWY_RESTRICT v = vsum.data() + (first + 1 - base);
+      const std::size_t count = last - first + 1;
+      std::size_t i = 0;
+      for (; i + lanes <= count; i += lanes) {
+        const auto a = hn::PromoteTo(d16, hn::LoadU(d8, r0 + first + i));
+        const auto b = hn::PromoteTo(d16, hn::LoadU(d8, r1 + first + i));
+        const auto c = hn::PromoteTo(d16, hn::LoadU(d8, r2 + first + i));
+        hn::StoreU(hn::Add(hn::Add(a, b), c), d16, v + i);
+      }
+      for (; i < count; ++i) {
+        v[i] = static_cast<std::uint16_t>(r0[first + i] + r1[first + i] + r2[first + i]);
+      }
+      if (base == 0) vsum[0] = vsum[1];
+      if (base + n == width) vsum[n + 1] = vsum[n];
+      std::size_t x = 0;
+      for (; x + lanes <= n; x += lanes) {
+        const auto s = hn::Add(hn::Add(hn::LoadU(d16, vsum.data() + x), hn::LoadU(d16, vsum.data() + x + 1)),
+                               hn::LoadU(d16, vsum.data() + x + 2));
+        // Highway 1.0 demotes to u8 from i16 only; the means are at most 255.
+        const auto mean = hn::BitCast(di16, hn::MulHigh(hn::Add(s, four), ninth));
+        hn::StoreU(hn::DemoteTo(d8, mean), d8, out + base + x);
+      }
+      for (; x < n; ++x) {
+        const unsigned s = vsum[x] + vsum[x + 1] + vsum[x + 2];
+        out[base + x] = static_cast<std::uint8_t>((s + 4) / 9);
+      }
+    }
+  }
+}
+
 void HistogramImpl(const core::GrayView& gray, Histogram& out) {
   // Eight interleaved sub-histograms fed from 64-bit loads: a flat, noisy
   // background hits few bins, and with one table the increments of equal
@@ -207,6 +262,7 @@ HWY_EXPORT(ExtractRuns);
 HWY_EXPORT(ExtractRunsOutside);
 HWY_EXPORT(ThresholdRows);
 HWY_EXPORT(HistogramImpl);
+HWY_EXPORT(Box3Impl);
 HWY_EXPORT(CompiledTarget);
 
 int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin, RunSink& sink) noexcept {
@@ -225,6 +281,10 @@ void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::
 
 void histogram(const core::GrayView& gray, Histogram& out) noexcept {
   HWY_DYNAMIC_DISPATCH(HistogramImpl)(gray, out);
+}
+
+void box3_rows(const core::GrayView& src, std::uint8_t* dst, std::size_t dst_stride) noexcept {
+  HWY_DYNAMIC_DISPATCH(Box3Impl)(src, dst, dst_stride);
 }
 
 std::int64_t compiled_target() noexcept { return HWY_DYNAMIC_DISPATCH(CompiledTarget)(); }

@@ -43,4 +43,8 @@ void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::
 
 void histogram(const core::GrayView& gray, Histogram& out) noexcept;
 
+// dst row y = the 3x3 box mean of src around each pixel, rounded to nearest,
+// edges replicated (cv::blur with BORDER_REPLICATE). dst must not overlap src.
+void box3_rows(const core::GrayView& src, std::uint8_t* dst, std::size_t dst_stride) noexcept;
+
 }  // namespace tgboa::vision::detail

@@ -64,9 +64,19 @@ constexpr bool kUnderTsan = true;
 constexpr bool kUnderTsan = false;
 #endif
 
-void expect_no_allocations(bool live) {
+void expect_no_allocations(bool live, bool natural_vision = false) {
   const std::string dir = testing::make_temp_dir("alloc");
-  const PipelineConfig c = testing::pipeline_test_config(dir, /*lock_step=*/!live);
+  PipelineConfig c = testing::pipeline_test_config(dir, /*lock_step=*/!live);
+  if (natural_vision) {
+    // Every per-frame buffer the natural profile's vision adds: the
+    // prefiltered frame, the ground's row bounds, the averaged sky test.
+    c.vision.prefilter = vision::Prefilter::kBox3;
+    c.vision.horizon = vision::Horizon::kLevel;
+    c.vision.ground_threshold = vision::GroundThreshold::kRowMedian;
+    c.vision.sky_contrast_levels = 30;
+    c.vision.sky_contrast_frames = 90;
+    c.vision.min_object_area_px = 64;
+  }
   CountingSource source(frames(), 200, 600, live);
   const RunResult r = run_pipeline(c, source);
   std::filesystem::remove_all(dir);
@@ -82,6 +92,7 @@ void expect_no_allocations(bool live) {
 
 TEST(PipelineAllocations, NoneInSteadyStateLive) { expect_no_allocations(true); }
 TEST(PipelineAllocations, NoneInSteadyStateLockStep) { expect_no_allocations(false); }
+TEST(PipelineAllocations, NoneInSteadyStateWithTheNaturalProfilesVision) { expect_no_allocations(false, true); }
 
 // Positive control: the same counting window sees an allocation made on a
 // pipeline thread. Buffers are reserved for 320x240 and a 640x480 frame

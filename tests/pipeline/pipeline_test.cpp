@@ -17,6 +17,8 @@
 #include "tgboa/pipeline/frame_observer.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/plan/frame_analyzer.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
 
 namespace tgboa::pipeline {
 namespace {
@@ -167,6 +169,43 @@ TEST_F(PipelineTest, UnwritableOutputFailsBeforeStarting) {
   MemoryFrameSource source(layout_frames(), 10, 90.0, false);
   EXPECT_THROW((void)run_pipeline(c, source), std::runtime_error);
   EXPECT_EQ(source.stats().frames, 0u);
+}
+
+// vision.prefilter on the pipeline's path: the binarize stage filters into
+// the slot and the label stage thresholds what binarize decided on. On
+// low-contrast, noisy frames (the case the filter is for) every frame's free
+// set is the layout's, and each threshold is the one FrameAnalyzer (the
+// single-threaded chain of tgboa analyze) finds on the same frame.
+TEST_F(PipelineTest, APrefilterIsWhatBinarizeAndLabelBothSee) {
+  const vision::RegionGrid grid(640, 480, 4, 4);
+  testing::FrameStyle style;
+  style.background_level = 90;
+  style.background_noise = 30;
+  style.object_level = 140;
+  style.object_noise = 30;
+  std::vector<cv::Mat> frames;
+  for (std::size_t i = 0; i < kLayouts.size(); ++i) {
+    frames.push_back(testing::frame_with_objects_in(grid, kLayouts[i], 700u + static_cast<unsigned>(i), style));
+  }
+  PipelineConfig c = test_config(dir_, true);
+  c.vision.prefilter = vision::Prefilter::kBox3;
+  c.vision.min_contrast_levels = 30;
+  c.vision.min_object_area_px = 64;
+  plan::FrameAnalyzer analyzer(c.vision, c.camera, c.plan);
+  std::vector<int> thresholds;
+  for (const cv::Mat& f : frames) thresholds.push_back(analyzer.analyze(vision::gray_view_of(f)).threshold);
+  constexpr std::uint64_t kFrames = 40;
+  MemoryFrameSource source(frames, kFrames, 90.0, false);
+  const RunResult r = run_pipeline(c, source);
+  ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+  EXPECT_EQ(r.frames_planned, kFrames);
+  const auto lines = read_jsonl(dir_ + "/frames.jsonl");
+  ASSERT_EQ(lines.size(), kFrames);
+  for (const auto& j : lines) {
+    const auto seq = j["seq"].get<std::uint64_t>();
+    EXPECT_EQ(j["free"].get<std::vector<int>>(), expected_free(seq)) << "frame " << seq;
+    EXPECT_EQ(j["threshold"].get<int>(), thresholds[seq % frames.size()]) << "frame " << seq;
+  }
 }
 
 // The nice value of the thread it is called on: the plan thread, here.

@@ -148,7 +148,8 @@ cv::Mat opencv_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
   const int split = split_of(cy, gray.rows);
   cv::Mat mask(gray.size(), CV_8UC1, cv::Scalar(0));
   if (split > 0) {
-    opencv_band(gray.rowRange(0, split), p.sky_polarity, p.min_contrast_levels, p.uniform_object_level)
+    const int sky_floor = p.sky_min_contrast_levels < 0 ? p.min_contrast_levels : p.sky_min_contrast_levels;
+    opencv_band(gray.rowRange(0, split), p.sky_polarity, sky_floor, p.uniform_object_level)
         .copyTo(mask.rowRange(0, split));
   }
   if (split < gray.rows) {
@@ -189,14 +190,27 @@ VisionParams level_params() {
 }
 
 TEST(Horizon, EachBandSplitsAsOpenCvSplitsItAlone) {
+  // The sky's own floor: the same as the others (-1), none, and above and
+  // below the ground's, so a frame's sky can be under its floor while the
+  // ground is split.
+  const std::vector<std::pair<int, int>> floors = {{0, -1}, {30, -1}, {30, 0}, {30, 60}, {0, 45}, {60, 20}};
+  int sky_emptied = 0;
   for (std::uint64_t seed = 1; seed <= 24; ++seed) {
-    for (const int floor : {0, 30}) {
+    const cv::Mat frame = natural_like(640, 480, 240, seed);
+    for (const auto& [floor, sky_floor] : floors) {
       VisionParams p = level_params();
       p.min_contrast_levels = floor;
-      expect_same(natural_like(640, 480, 240, seed), p, std::nan(""), "seed " + std::to_string(seed) +
-                                                                        " floor " + std::to_string(floor));
+      p.sky_min_contrast_levels = sky_floor;
+      expect_same(frame, p, std::nan(""),
+                  "seed " + std::to_string(seed) + " floor " + std::to_string(floor) + " sky " + std::to_string(sky_floor));
+      Binarizer b(p);
+      const BinarizeDecision d = b.decide(gray_view_of(frame));
+      if (sky_floor == 60 && d.fill == BinarizeDecision::Fill::kEmpty) ++sky_emptied;
     }
   }
+  // The sky's floor took effect on some frames, not on none or all of them.
+  EXPECT_GT(sky_emptied, 0);
+  EXPECT_LT(sky_emptied, 24);
 }
 
 TEST(Horizon, EveryPolarityPairOnEitherBand) {

@@ -34,6 +34,8 @@ struct FrameSlot {
   std::int64_t capture_unix_ns = 0;  // sender's capture time (RFC 6051), Unix epoch
   FrameTimes t;
   core::ImageBuffer gray;
+  core::ImageBuffer filtered;         // gray after vision.prefilter (unused without one)
+  core::GrayView vision_gray;         // what binarize decided on and label thresholds: gray or filtered
   vision::BinarizeDecision decision;  // the binarize stage's; the label stage thresholds gray with it
   vision::RowBounds row_bounds;       // a row-by-row band's bounds; decision.rows points here
   int threshold = 0;
@@ -43,6 +45,7 @@ struct FrameSlot {
 
   void reserve(int max_width_px, int max_height_px) {
     gray.reserve(max_width_px, max_height_px);
+    filtered.reserve(max_width_px, max_height_px);
     row_bounds.reserve(max_height_px);
     // Typical frames have a few thousand runs; reserving the W*H/2 worst case
     // for every slot would cost hundreds of MB. A noisier frame grows its

@@ -57,6 +57,7 @@ class FrameAnalyzer {
   vision::VisionParams vision_params_;
   CameraParams camera_params_;
   PlanParams plan_params_;
+  core::ImageBuffer filtered_;  // the frame after vision.prefilter
   vision::Binarizer binarizer_;
   vision::ComponentLabeller labeller_;
   vision::RegionCorrelator correlator_;

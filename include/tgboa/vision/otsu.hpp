@@ -92,6 +92,8 @@ class Binarizer {
       : Binarizer(params.polarity, params.min_contrast_levels, params.uniform_object_level) {
     horizon_ = params.horizon;
     sky_polarity_ = params.sky_polarity;
+    sky_min_contrast_levels_ =
+        params.sky_min_contrast_levels < 0 ? params.min_contrast_levels : params.sky_min_contrast_levels;
     ground_polarity_ = params.ground_polarity;
     horizon_cy_px_ = horizon_cy_px;
     sky_contrast_levels_ = params.sky_contrast_levels;
@@ -142,8 +144,9 @@ class Binarizer {
   [[nodiscard]] const Histogram& histogram() const noexcept { return histogram_; }
 
  private:
-  // Otsu, polarity and the contrast rule for the pixels counted in h.
-  BinarizeDecision::Band decide_band(const Histogram& h, Polarity polarity) noexcept;
+  // Otsu, polarity and the contrast rule (floor min_contrast_levels, 0:
+  // none) for the pixels counted in h.
+  BinarizeDecision::Band decide_band(const Histogram& h, Polarity polarity, int min_contrast_levels) noexcept;
   // Each row of band (rows y_begin.. of the frame) against its median.
   void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows) const noexcept;
 
@@ -152,6 +155,7 @@ class Binarizer {
   int uniform_object_level_;
   Horizon horizon_ = Horizon::kNone;
   Polarity sky_polarity_ = Polarity::kDark;
+  int sky_min_contrast_levels_ = 0;
   Polarity ground_polarity_ = Polarity::kMinority;
   double horizon_cy_px_ = std::numeric_limits<double>::quiet_NaN();
   int sky_contrast_levels_ = 0;

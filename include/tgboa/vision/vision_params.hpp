@@ -6,6 +6,7 @@
 
 #include "tgboa/core/config_error.hpp"
 #include "tgboa/core/params.hpp"
+#include "tgboa/vision/prefilter.hpp"
 
 namespace tgboa::vision {
 
@@ -50,6 +51,7 @@ inline constexpr int kMaxGridSide = 16;
 inline constexpr int kMaxRegions = kMaxGridSide * kMaxGridSide;
 
 struct VisionParams {
+  Prefilter prefilter = Prefilter::kNone;
   Polarity polarity = Polarity::kBright;
   int min_object_area_px = 0;
   int safety_margin_px = 0;
@@ -61,6 +63,7 @@ struct VisionParams {
   Horizon horizon = Horizon::kNone;
   Polarity sky_polarity = Polarity::kDark;
   Polarity ground_polarity = Polarity::kMinority;
+  int sky_min_contrast_levels = -1;
   int sky_contrast_levels = 0;
   int sky_contrast_frames = 1;
   GroundThreshold ground_threshold = GroundThreshold::kOtsu;
@@ -69,6 +72,10 @@ struct VisionParams {
 
   template <class V>
   void visit(V& v) {
+    v.choice("prefilter", prefilter, kPrefilterChoices,
+             "Noise suppression before every threshold: none (paper) or box3 (each pixel the mean of its 3x3 "
+             "neighbourhood, edges replicated: independent pixel noise divided by three, edges moved by at most "
+             "one pixel)");
     v.choice("polarity", polarity, kPolarityChoices, "Which Otsu class is an object: bright (paper) or dark pixels");
     v.integer("min_object_area_px", min_object_area_px, {0, 1 << 26}, "px",
               "Connected components with fewer pixels are ignored (noise); 0 keeps all, as the paper");
@@ -95,6 +102,10 @@ struct VisionParams {
     v.choice("ground_polarity", ground_polarity, kPolarityChoices,
              "With horizon: level, which Otsu class of the ground band is an object (minority: obstacles there are "
              "darker or brighter than the ground)");
+    v.integer("sky_min_contrast_levels", sky_min_contrast_levels, {-1, 255}, "grey levels",
+              "With horizon: level, the sky band's own contrast floor (a sky's gradient and clouds are split by "
+              "Otsu into classes tens of levels apart, further than a filtered frame's noise); -1: "
+              "min_contrast_levels, as every other band");
     v.integer("sky_contrast_levels", sky_contrast_levels, {0, 255}, "grey levels",
               "With horizon: level, the split is made only when the sky band's median is at least this much "
               "brighter than the ground band's (there is a daylight sky to see); otherwise the frame is one image, "
