@@ -1,17 +1,22 @@
 # The natural profile: the demo's (pipelines/demo.yaml) with a vision stage
 # for scenes that look like the world: sky above the horizon, textured ground
-# below it, obstacles darker or brighter than either. `tgboa demo --config
+# below it, obstacles darker or brighter than either; and, when there is no
+# daylight sky over a darker ground, for the flat scenes of the demo's camera,
+# noisy and low in contrast as well. `tgboa demo --config
 # pipelines/natural.yaml` flies it through natural scenes; the vision section
 # is whole, so `tgboa analyze --config pipelines/natural.yaml` on still
 # frames (read on top of the paper's profile) decides as the flights do.
 # Why each one, and what it buys: docs/robustness.md.
 
 vision:
-  min_contrast_levels: 50    # as the demo: a band without contrast has no objects
+  prefilter: box3            # a 3x3 mean before every threshold: pixel noise / 3
+  min_contrast_levels: 40    # a frame (band) without contrast has no objects; filtered noise is far below 40
+  sky_min_contrast_levels: 50  # a sky's gradient and clouds are not: the sky band keeps the demo's 50
   uniform_object_level: 128
   safety_margin_px: 16       # as the demo: the vehicle's 0.25 m clear of edges
   horizon: level             # sky and ground split apart at the level camera's horizon (the row cy) ...
-  sky_contrast_levels: 0     # always split (30: only with a daylight sky above a darker ground; docs/robustness.md)
+  sky_contrast_levels: 30    # split only under a daylight sky: its median 30 above the ground's ...
+  sky_contrast_frames: 90    # ... averaged over about a second of frames (otherwise one image, bright objects)
   sky_polarity: dark         # against the sky, obstacles are the darker class
   ground_polarity: minority  # on the ground: darker or brighter than it
   ground_threshold: row_median  # each ground row against its own median: the ground changes with distance

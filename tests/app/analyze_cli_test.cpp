@@ -149,10 +149,13 @@ TEST_F(AnalyzeCli, BundledSampleRunsOnTheDefaultProfile) {
 }
 
 // Still natural frames (the world camera's, written as PNG) through the CLI
-// with the natural profile: the level camera's horizon is the middle row, the
-// regions are those the in-process chain decides, and over the frames the
-// profile blocks fewer regions wrongly than the paper's (whose Otsu split
-// takes the bright sky for the object) and misses no more.
+// with the natural profile, in one run as a directory of stills would be:
+// the level camera's horizon is the middle row of each (the sky test
+// averages over the images in order, as over a flight's frames), the
+// regions are those the in-process chain decides over the same sequence,
+// and over the frames the profile blocks fewer regions wrongly than the
+// paper's (whose Otsu split takes the bright sky for the object) and misses
+// no more.
 TEST_F(AnalyzeCli, NaturalProfileOnStillNaturalFramesSplitsAtTheMiddleRow) {
   const std::string natural_yaml = kSource + "/pipelines/natural.yaml";
   const Profile natural = load_profile(natural_yaml);
@@ -160,33 +163,45 @@ TEST_F(AnalyzeCli, NaturalProfileOnStillNaturalFramesSplitsAtTheMiddleRow) {
   const world::World w = world::generate_world(natural.world, 5003);
   world::WorldCamera camera(natural.camera, 640, 480, render, 7);
   const vision::RegionGrid grid(640, 480, natural.vision.grid_rows, natural.vision.grid_cols);
-  int wrong_natural = 0;
-  int wrong_paper = 0;
-  int missed_natural = 0;
-  int missed_paper = 0;
-  for (int k = 0; k < 4; ++k) {
+  constexpr int kFrames = 4;
+  std::vector<cv::Mat> frames;
+  std::vector<vision::Occupancy> truths;
+  std::string images;
+  for (int k = 0; k < kFrames; ++k) {
     const Eigen::Vector3d at = w.start_m + (k / 5.0) * (w.goal_m - w.start_m);
     cv::Mat gray;
     camera.render(w, at, std::atan2(w.goal_m.y() - w.start_m.y(), w.goal_m.x() - w.start_m.x()),
                   static_cast<std::uint64_t>(k), gray);
     const std::string img = dir_ + "/natural" + std::to_string(k) + ".png";
     ASSERT_TRUE(cv::imwrite(img, gray));
+    images += " " + shell_quote(img);
+    frames.push_back(gray.clone());
     // The truth's regions, through the natural profile's labeller and correlator.
     vision::ComponentLabeller labeller(640, 480);
     vision::RegionCorrelator correlator(natural.vision);
     correlator.reserve(640, 480);
-    vision::Occupancy truth;
-    correlator.process(labeller.process(vision::gray_view_of(camera.truth_mask())), grid, truth);
-    const auto r = run_command(shell_quote(kCli) + " analyze --json --config " + shell_quote(natural_yaml) + " " +
-                               shell_quote(img));
-    ASSERT_EQ(r.exit_code, 0) << r.err;
-    const auto j = json_lines(r.out).at(0);
-    const auto paper = run_command(shell_quote(kCli) + " analyze --json " + shell_quote(img));
-    ASSERT_EQ(paper.exit_code, 0) << paper.err;
-    const auto jp = json_lines(paper.out).at(0);
-    plan::FrameAnalyzer in_process(natural.vision, natural.camera, natural.plan);
-    const plan::FrameAnalysis& a = in_process.analyze(vision::gray_view_of(gray));
-    EXPECT_EQ(a.decision.split_row_px, 240);
+    truths.emplace_back();
+    correlator.process(labeller.process(vision::gray_view_of(camera.truth_mask())), grid, truths.back());
+  }
+  const auto r = run_command(shell_quote(kCli) + " analyze --json --config " + shell_quote(natural_yaml) + images);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto lines = json_lines(r.out);
+  ASSERT_EQ(lines.size(), static_cast<std::size_t>(kFrames)) << r.out;
+  const auto paper = run_command(shell_quote(kCli) + " analyze --json" + images);
+  ASSERT_EQ(paper.exit_code, 0) << paper.err;
+  const auto paper_lines = json_lines(paper.out);
+  ASSERT_EQ(paper_lines.size(), static_cast<std::size_t>(kFrames)) << paper.out;
+  plan::FrameAnalyzer in_process(natural.vision, natural.camera, natural.plan);
+  int wrong_natural = 0;
+  int wrong_paper = 0;
+  int missed_natural = 0;
+  int missed_paper = 0;
+  for (int k = 0; k < kFrames; ++k) {
+    const auto& j = lines[static_cast<std::size_t>(k)];
+    const auto& jp = paper_lines[static_cast<std::size_t>(k)];
+    const vision::Occupancy& truth = truths[static_cast<std::size_t>(k)];
+    const plan::FrameAnalysis& a = in_process.analyze(vision::gray_view_of(frames[static_cast<std::size_t>(k)]));
+    EXPECT_EQ(a.decision.split_row_px, 240) << "frame " << k;
     for (int i = 0; i < grid.region_count(); ++i) {
       const bool free = j["regions"][static_cast<std::size_t>(i)]["free"].get<bool>();
       const bool paper_free = jp["regions"][static_cast<std::size_t>(i)]["free"].get<bool>();
