@@ -17,6 +17,7 @@
 #include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
+#include "tgboa/vision/prefilter.hpp"
 #include "tgboa/vision/simd_targets.hpp"
 
 namespace {
@@ -111,6 +112,46 @@ void BM_Otsu(benchmark::State& state) {
   report(state, allocs);
 }
 BENCHMARK(BM_Otsu)->Apply(set_size_args);
+
+// vision.prefilter: box3 beside cv::blur doing the same (3x3, replicated
+// edges), checked byte for byte before timing.
+void BM_Box3(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  core::ImageBuffer out(set.gray[0].cols, set.gray[0].rows);
+  for (const auto& g : set.gray) {
+    vision::box3_filter(vision::gray_view_of(g), out);
+    cv::Mat expected;
+    cv::blur(g, expected, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    const cv::Mat got(out.height_px(), out.width_px(), CV_8UC1, out.data());
+    if (cv::norm(got, expected, cv::NORM_INF) != 0.0) {
+      state.SkipWithError("box3 differs from cv::blur");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    vision::box3_filter(vision::gray_view_of(set.gray[i++ % kFrames]), out);
+    benchmark::DoNotOptimize(out.data());
+    benchmark::ClobberMemory();
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Box3)->Apply(set_size_args);
+
+void BM_OpenCvBlur3(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  cv::Mat out(set.gray[0].size(), CV_8UC1);
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    cv::blur(set.gray[i++ % kFrames], out, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    benchmark::DoNotOptimize(out.data);
+    benchmark::ClobberMemory();
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_OpenCvBlur3)->Apply(set_size_args);
 
 void BM_Label(benchmark::State& state) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
@@ -368,6 +409,18 @@ void BM_StockChainFromBgr(benchmark::State& state) { run_stock(state, true); }
 void BM_StockChainFromGray(benchmark::State& state) { run_stock(state, false); }
 BENCHMARK(BM_StockChainFromBgr)->Apply(set_size_args);
 BENCHMARK(BM_StockChainFromGray)->Apply(set_size_args);
+
+// The two above run OpenCV as a user gets it, on all cores (cvtColor and
+// connectedComponentsWithStats use its parallel_for_). Our chain is one
+// thread: this is the stock chain held to one thread as well, in the same
+// run, so both ratios (one core, all cores) come from one binary.
+void BM_StockChainFromGrayOneThread(benchmark::State& state) {
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(1);
+  run_stock(state, false);
+  cv::setNumThreads(before);
+}
+BENCHMARK(BM_StockChainFromGrayOneThread)->Apply(set_size_args);
 
 // OpenCV's kernels alone, for the stage-by-stage comparison.
 void BM_OpenCvConnectedComponentsWithStats(benchmark::State& state) {
