@@ -36,7 +36,7 @@ struct FrameSlot {
   core::ImageBuffer gray;
   core::ImageBuffer filtered;         // gray after vision.prefilter (unused without one)
   core::GrayView vision_gray;         // what binarize decided on and label thresholds: gray or filtered
-  vision::BinarizeDecision decision;  // the binarize stage's; the label stage thresholds gray with it
+  vision::BinarizeDecision decision;  // the binarize stage's; the label stage thresholds vision_gray with it
   vision::RowBounds row_bounds;       // a row-by-row band's bounds; decision.rows points here
   int threshold = 0;
   vision::ComponentLabeller labeller;  // its buffers hold this frame's runs and objects
