@@ -178,11 +178,7 @@ TEST_F(PipelineTest, UnwritableOutputFailsBeforeStarting) {
 // single-threaded chain of tgboa analyze) finds on the same frame.
 TEST_F(PipelineTest, APrefilterIsWhatBinarizeAndLabelBothSee) {
   const vision::RegionGrid grid(640, 480, 4, 4);
-  testing::FrameStyle style;
-  style.background_level = 90;
-  style.background_noise = 30;
-  style.object_level = 140;
-  style.object_noise = 30;
+  const testing::FrameStyle style = testing::low_contrast_style();
   std::vector<cv::Mat> frames;
   for (std::size_t i = 0; i < kLayouts.size(); ++i) {
     frames.push_back(testing::frame_with_objects_in(grid, kLayouts[i], 700u + static_cast<unsigned>(i), style));

@@ -19,6 +19,17 @@ struct FrameStyle {
   int inset_px = 10;          // gap between an object and its region's border
 };
 
+// The low-contrast case of docs/robustness.md: objects at 140 +- 30 on a
+// background of 90 +- 30, so the two overlap pixel by pixel.
+[[nodiscard]] inline FrameStyle low_contrast_style() {
+  FrameStyle s;
+  s.background_level = 90;
+  s.background_noise = 30;
+  s.object_level = 140;
+  s.object_noise = 30;
+  return s;
+}
+
 // A frame whose objects are filled rectangles inset in the given regions
 // (1-based ids of grid); every other region is empty background.
 [[nodiscard]] cv::Mat frame_with_objects_in(const vision::RegionGrid& grid, const std::vector<int>& region_ids,

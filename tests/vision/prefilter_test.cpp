@@ -163,11 +163,7 @@ std::vector<int> complement(const std::vector<int>& blocked) {
 // view's noise is no longer split into two classes that look like contrast.
 TEST(Prefilter, Box3DecidesLowContrastNoisyLayoutsThatThePixelThresholdGetsWrong) {
   const RegionGrid grid(640, 480, 4, 4);
-  testing::FrameStyle style;
-  style.background_level = 90;
-  style.background_noise = 30;
-  style.object_level = 140;
-  style.object_noise = 30;
+  const testing::FrameStyle style = testing::low_contrast_style();
   const std::vector<std::vector<int>> layouts = {{}, {1}, {7}, {2, 9, 10}, {4, 8, 12, 13}, {}, {3, 11}};
   VisionParams vision;
   vision.min_contrast_levels = 30;
