@@ -39,6 +39,7 @@
 #include "tgboa/vision/otsu.hpp"
 #include "tgboa/vision/prefilter.hpp"
 #include "tgboa/vision/region_grid.hpp"
+#include "tgboa/world/render_params.hpp"
 #include "tgboa/world/world_camera.hpp"
 #include "tgboa/world/world_generator.hpp"
 
@@ -84,11 +85,15 @@ Options parse(int argc, char** argv) {
     } else if (a == "--seed") {
       o.seed = static_cast<std::uint32_t>(parse_int("--seed", v, 0, 1 << 30));
     } else if (a == "--style") {
-      if (std::string(v) == "natural") {
-        o.style = world::RenderStyle::kNatural;
-      } else if (std::string(v) == "flat") {
-        o.style = world::RenderStyle::kFlat;
-      } else {
+      // The names render.style takes in a profile (world::kRenderStyleChoices).
+      bool known = false;
+      for (const auto& c : world::kRenderStyleChoices) {
+        if (c.name == v) {
+          o.style = c.value;
+          known = true;
+        }
+      }
+      if (!known) {
         std::fprintf(stderr, "natural_stills: --style: expected natural or flat, got '%s'\n", v);
         std::exit(2);
       }
