@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_file.hpp"
 #include "python_tools.hpp"
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
@@ -98,12 +99,6 @@ demo::WorldResult world_result(const world::World& w, std::uint32_t seed, const 
   return r;
 }
 
-void write_json(const std::string& path, const json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error(path + ": cannot write");
-}
-
 void plot_outputs(const std::string& dir, const std::string& title) {
   run_python_tool(tool_script("plot_world.py", "TGBOA_PLOT_WORLD_SCRIPT"),
                   {dir + "/world.json", dir + "/control.csv", dir + "/path.png", "--title", title}, "demo plot");
@@ -144,7 +139,7 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
     s.pipeline.telemetry.jsonl_path = opt.out + "/frames.jsonl";
     s.pipeline.telemetry.control_csv_path = opt.out + "/control.csv";
     s.video_path = opt.out + "/camera.mkv";
-    write_json(opt.out + "/world.json", demo::world_json(w));
+    write_json_file(opt.out + "/world.json", demo::world_json(w));
     std::ofstream(opt.out + "/world.yaml") << world::world_to_yaml(w);
   }
   if (s.pipeline.telemetry.progress) {
@@ -158,7 +153,7 @@ int run_one(const Profile& profile, const DemoOptions& opt, const world::World& 
   if (!opt.out.empty()) {
     json full = j;
     full["pipeline"] = pipeline::summary_json(f.run);
-    write_json(opt.out + "/summary.json", full);
+    write_json_file(opt.out + "/summary.json", full);
     if (!opt.no_plots) plot_outputs(opt.out, w.name);
   }
   if (opt.json_summary) {
@@ -200,7 +195,7 @@ int run_many(const Profile& profile, const DemoOptions& opt, std::atomic<bool>& 
   if (!opt.out.empty()) {
     json full = j;
     full["flights"] = stats.flights_json();
-    write_json(opt.out + "/worlds.json", full);
+    write_json_file(opt.out + "/worlds.json", full);
   }
   if (opt.json_summary) {
     std::cout << j.dump() << "\n";

@@ -13,6 +13,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "json_file.hpp"
 #include "stop_signals.hpp"
 #include "tgboa/app/profile.hpp"
 #include "tgboa/autopilot/frames.hpp"
@@ -53,12 +54,6 @@ void parse_host_port(const std::string& text, std::string& host, int& port) {
   const auto [end, ec] = std::from_chars(first, last, port);
   if (ec != std::errc() || end != last || port < 1 || port > 65535) throw bad();
   host = text.substr(0, colon);
-}
-
-void write_json(const std::string& path, const nlohmann::json& j) {
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) throw std::runtime_error(path + ": cannot write");
 }
 
 int run_sitl_command(const SitlOptions& opt) {
@@ -104,7 +99,7 @@ int run_sitl_command(const SitlOptions& opt) {
   s.cruise_speed_m_s = profile.reference.cruise_speed_m_s;
   // Before the flight, so the companion side can read the goal it flies to
   // (tools/demo --mavlink starts `tgboa live --goal` from it).
-  if (!opt.out.empty()) write_json(opt.out + "/world.json", demo::world_json(s.world));
+  if (!opt.out.empty()) write_json_file(opt.out + "/world.json", demo::world_json(s.world));
   std::atomic<bool> stop{false};
   s.interrupt = &stop;
   const bool chatty = !opt.quiet && !opt.json_summary;
@@ -128,7 +123,7 @@ int run_sitl_command(const SitlOptions& opt) {
   }
   const nlohmann::json j = sitl::sitl_result_json(r);
   if (!opt.out.empty()) {
-    write_json(opt.out + "/sitl.json", j);
+    write_json_file(opt.out + "/sitl.json", j);
   }
   if (opt.json_summary) {
     std::cout << j.dump() << "\n";

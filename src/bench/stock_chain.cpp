@@ -3,13 +3,13 @@
 #include <chrono>
 #include <opencv2/imgproc.hpp>
 
+#include "elapsed.hpp"
+
 namespace tgboa::bench {
 
 namespace {
 
-std::int64_t since_ns(std::chrono::steady_clock::time_point t0, std::chrono::steady_clock::time_point t1) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
-}
+using detail::since_ns;
 
 }  // namespace
 

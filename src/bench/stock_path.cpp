@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
 
+#include "elapsed.hpp"
 #include "tgboa/core/clock.hpp"
 #include "tgboa/ingest/bgr_file_decoder.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
@@ -17,9 +18,7 @@ namespace tgboa::bench {
 
 namespace {
 
-std::int64_t since_ns(std::chrono::steady_clock::time_point t0, std::chrono::steady_clock::time_point t1) {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count();
-}
+using detail::since_ns;
 
 }  // namespace
 

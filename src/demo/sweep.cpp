@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "json_values.hpp"
 #include "tgboa/core/printable.hpp"
 
 namespace tgboa::demo {
@@ -59,7 +60,7 @@ bool parse_count(std::string_view s, long long max, long long& out) noexcept {
   return true;
 }
 
-json nullable(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+using detail::nullable_json;
 
 void flatten_changes(const json& settings, const json* reference, const std::string& prefix, json& out) {
   for (auto it = settings.begin(); it != settings.end(); ++it) {
@@ -130,7 +131,7 @@ json cell_aggregate(const SweepSpec& spec, std::size_t cell, const std::vector<j
           {"regions", regions ? region_score_json(*regions) : json(nullptr)},
           {"baseline_successes", baseline_successes},
           {"baseline_success_rate", baseline_successes / n},
-          {"median_time_to_goal_s", nullable(median(times_s))}};
+          {"median_time_to_goal_s", nullable_json(median(times_s))}};
 }
 
 // Checks that a record is the spec's flight `index` (its place, profile,

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "json_values.hpp"
 #include "tgboa/pipeline/run_summary.hpp"
 
 namespace tgboa::demo {
@@ -14,8 +15,8 @@ namespace {
 
 using nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
-json nullable(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+using detail::nullable_json;
+using detail::vec_json;
 json latency_or_empty(const core::LatencyHistogram* h) {
   return pipeline::histogram_json(h != nullptr ? *h : core::LatencyHistogram{});
 }
@@ -29,12 +30,12 @@ json outcome_json(const FlightOutcome& o) {
           {"timed_out", o.timed_out},
           {"diverged", o.diverged},
           {"end", o.end_reason()},
-          {"time_to_goal_s", nullable(o.time_to_goal_s)},
+          {"time_to_goal_s", nullable_json(o.time_to_goal_s)},
           {"flight_time_s", o.flight_time_s},
-          {"min_clearance_m", nullable(o.min_clearance_m)},
+          {"min_clearance_m", nullable_json(o.min_clearance_m)},
           {"path_length_m", o.path_length_m},
           {"final_distance_m", o.final_distance_m},
-          {"final_position_m", vec(o.final_position_m)},
+          {"final_position_m", vec_json(o.final_position_m)},
           {"collided_obstacle", o.collided_obstacle >= 0 ? json(o.collided_obstacle) : json(nullptr)}};
 }
 
@@ -78,8 +79,8 @@ json region_score_json(const RegionScore& s) {
           {"false_blocked", s.false_blocked},
           {"missed", s.missed},
           {"true_free", s.true_free},
-          {"precision", nullable(s.precision())},
-          {"recall", nullable(s.recall())}};
+          {"precision", nullable_json(s.precision())},
+          {"recall", nullable_json(s.recall())}};
 }
 
 json world_result_json(const WorldResult& r, const std::string& transport) {
@@ -96,7 +97,7 @@ json world_result_json(const WorldResult& r, const std::string& transport) {
             {"success_rate", r.flight.success() ? 1.0 : 0.0},
             {"collision_rate", r.flight.collided ? 1.0 : 0.0},
             {"baseline_success_rate", r.baseline.success() ? 1.0 : 0.0},
-            {"median_time_to_goal_s", nullable(r.flight.time_to_goal_s)}};
+            {"median_time_to_goal_s", nullable_json(r.flight.time_to_goal_s)}};
   j.update(cause_json(r));
   if (r.regions) j["regions"] = region_score_json(*r.regions);
   if (!r.error.empty()) j["error"] = r.error;
@@ -191,8 +192,8 @@ json WorldStats::summary_json() const {
           {"collision_rate", collision_rate()},
           {"baseline_success_rate", baseline_success_rate()},
           {"baseline_collision_rate", baseline_collision_rate()},
-          {"median_time_to_goal_s", nullable(median_time_to_goal_s())},
-          {"baseline_median_time_to_goal_s", nullable(baseline_median_time_to_goal_s())},
+          {"median_time_to_goal_s", nullable_json(median_time_to_goal_s())},
+          {"baseline_median_time_to_goal_s", nullable_json(baseline_median_time_to_goal_s())},
           {"causes", cause_counts_json(causes_)},
           {"latency_us", pipeline::histogram_json(latency_)}};
   if (regions_) j["regions"] = region_score_json(*regions_);

@@ -16,7 +16,8 @@ namespace tgboa::pipeline {
 
 namespace {
 
-constexpr auto kPopTimeout = std::chrono::milliseconds(50);
+// How long the vehicle thread waits for its inbox before it checks for stop.
+constexpr auto kInboxWait = std::chrono::milliseconds(50);
 
 VehicleSnapshot initial_snapshot(const dynamics::SimulationParams& simulation) {
   VehicleSnapshot v;
@@ -128,7 +129,7 @@ void SimulatedVehicle::fly_lock_step(PlanInbox& inbox, ControlLoop& loop) {
   const double step_s = closed_loop_.step_s();
   for (;;) {
     PlanMessage msg;
-    if (!inbox.next(msg, kPopTimeout)) {
+    if (!inbox.next(msg, kInboxWait)) {
       if (inbox.ended() || inbox.aborted()) return;
       continue;
     }

@@ -21,7 +21,8 @@
 #include "tgboa/mavlink/messages.hpp"
 #include "tgboa/mavlink/signing.hpp"
 
-namespace tgboa::mavlink {
+// Its own namespace: codec_test.cpp, in the same binary, has helpers of the same names that frame differently.
+namespace tgboa::mavlink::signing {
 namespace {
 
 using Bytes = std::vector<std::uint8_t>;
@@ -565,4 +566,4 @@ TEST_F(Signing, AMixedStreamIsSortedIntoItsCountersInAnyChunking) {
 }
 
 }  // namespace
-}  // namespace tgboa::mavlink
+}  // namespace tgboa::mavlink::signing

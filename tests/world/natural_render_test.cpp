@@ -15,7 +15,8 @@
 #include "tgboa/world/world_camera.hpp"
 #include "tgboa/world/world_generator.hpp"
 
-namespace tgboa::world {
+// Its own namespace: world_camera_test.cpp, in the same binary, has helpers of the same names.
+namespace tgboa::world::natural_render {
 namespace {
 
 constexpr int kW = 640;
@@ -309,4 +310,4 @@ TEST(NaturalRender, BadRangesAreRejectedNamingTheKeyAndFlatLevelsDoNotBindNatura
 }
 
 }  // namespace
-}  // namespace tgboa::world
+}  // namespace tgboa::world::natural_render
