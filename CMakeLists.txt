@@ -40,6 +40,11 @@ target_compile_options(tgboa_options INTERFACE -Wall -Wextra -Wpedantic -Wshadow
 if(TGBOA_WERROR)
   target_compile_options(tgboa_options INTERFACE -Werror)
 endif()
+if(CMAKE_UNITY_BUILD AND CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # A unity build (the sanitizer presets, for build time) includes each .cpp into one file, where GCC takes
+  # a class of the .cpp holding a type of its anonymous namespace for a header's class that would.
+  target_compile_options(tgboa_options INTERFACE -Wno-subobject-linkage)
+endif()
 if(TGBOA_SANITIZE)
   list(JOIN TGBOA_SANITIZE "," _san)
   target_compile_options(tgboa_options INTERFACE -fsanitize=${_san} -fno-omit-frame-pointer -fno-sanitize-recover=all)

@@ -7,6 +7,9 @@ add_library(tgboa_vision STATIC otsu.cpp components.cpp region_grid.cpp correlat
 target_link_libraries(tgboa_vision PUBLIC tgboa_core PRIVATE hwy::hwy)
 # foreach_target.h re-includes simd_rows.cpp by name (HWY_TARGET_INCLUDE).
 target_include_directories(tgboa_vision PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+# The same re-inclusion defines each kernel once per target: it must stay its own translation unit in a
+# unity build (CMAKE_UNITY_BUILD, the sanitizer presets).
+set_source_files_properties(simd_rows.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # The one OpenCV-aware piece of vision: tgboa/vision/gray_view_of.hpp, a
 # core::GrayView over a cv::Mat. Header only, so tgboa_vision stays OpenCV-free.
