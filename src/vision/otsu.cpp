@@ -119,14 +119,47 @@ int Binarizer::split_row_px(int height_px) const noexcept {
   return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(std::max(height_px, 0))));
 }
 
-void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows) const noexcept {
+void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows,
+                                  Histogram& band_histogram) const noexcept {
   const bool below = ground_polarity_ != Polarity::kBright;  // darker than the row is an object
   const bool above = ground_polarity_ != Polarity::kDark;    // brighter than the row is an object
+  // A row's counts in four interleaved tables, as in the frame's histogram: a
+  // ground row repeats its levels, and with one table the increments of equal
+  // neighbours would serialise on store-to-load forwarding. 16-bit counts
+  // keep the four tables at 2 KiB; a table counts at most kChunkPx / 4 + 3
+  // pixels before it is drained into h, and the drain clears it (vector
+  // stores in the loop that reads it: cheaper than a separate fill a row).
+  constexpr int kChunkPx = 4 * 65532;
+  alignas(64) std::array<std::array<std::uint16_t, 256>, 4> sub{};
   std::array<std::uint32_t, 256> h{};
+  band_histogram.fill(0);
   for (int y = 0; y < band.height_px; ++y) {
-    h.fill(0);
     const std::uint8_t* p = band.row(y);
-    for (int x = 0; x < band.width_px; ++x) ++h[p[x]];
+    for (int x0 = 0; x0 < band.width_px; x0 += kChunkPx) {
+      const int x1 = std::min(band.width_px, x0 + kChunkPx);
+      int x = x0;
+      for (; x + 4 <= x1; x += 4) {
+        std::uint32_t w;
+        std::memcpy(&w, p + x, 4);
+        ++sub[0][w & 0xFF];
+        ++sub[1][(w >> 8) & 0xFF];
+        ++sub[2][(w >> 16) & 0xFF];
+        ++sub[3][w >> 24];
+      }
+      for (; x < x1; ++x) ++sub[0][p[x]];
+      // h is this row's: set by the first chunk, added to by the others.
+      const std::uint32_t keep = x0 == 0 ? 0U : ~0U;
+      for (std::size_t i = 0; i < h.size(); ++i) {
+        std::uint32_t c = h[i] & keep;
+        for (auto& t : sub) {
+          c += t[i];
+          t[i] = 0;
+        }
+        h[i] = c;
+      }
+    }
+    if (band.width_px <= 0) h.fill(0);
+    for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
     // The median: the lowest level with at least half the row at or below it.
     const std::uint32_t half = (static_cast<std::uint32_t>(band.width_px) + 1) / 2;
     int median = 0;
@@ -170,7 +203,24 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   const core::GrayView sky{gray.data, gray.width_px, split, gray.stride_bytes};
   const core::GrayView ground{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes};
   compute_histogram(sky, histogram_);
-  compute_histogram(ground, ground_histogram_);
+  // The row medians read the ground band anyway, and their histograms add up
+  // to the band's, which the sky test needs: when the last frame was split,
+  // they are made first and give the band's histogram.
+  const bool row_median = ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0;
+  const auto row_bounds = [&] {
+    const auto height = static_cast<std::size_t>(gray.height_px);
+    if (rows.lo.size() < height) {
+      rows.lo.resize(height);
+      rows.hi.resize(height);
+    }
+    row_median_bounds(ground, split, rows, ground_histogram_);
+  };
+  const bool rows_first = row_median && expect_split_;
+  if (rows_first) {
+    row_bounds();
+  } else {
+    compute_histogram(ground, ground_histogram_);
+  }
   bool sky_seen = sky.height_px > 0 && ground.height_px > 0;
   if (sky_contrast_levels_ > 0 && sky_seen) {
     const double contrast = median_level(histogram_) - median_level(ground_histogram_);
@@ -179,6 +229,7 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
                                 : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
     sky_seen = sky_contrast_average_ >= sky_contrast_levels_;
   }
+  expect_split_ = sky_contrast_levels_ <= 0 || sky_seen;
   if (sky_contrast_levels_ > 0 && !sky_seen) {
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
@@ -189,13 +240,8 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   first_band(decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
   d.split_row_px = split;
   d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
-  if (ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0) {
-    const auto height = static_cast<std::size_t>(gray.height_px);
-    if (rows.lo.size() < height) {
-      rows.lo.resize(height);
-      rows.hi.resize(height);
-    }
-    row_median_bounds(ground, split, rows);
+  if (row_median) {
+    if (!rows_first) row_bounds();  // the same band histogram again, with the rows
     d.ground.fill = BinarizeDecision::Fill::kRows;
     d.ground.dark = false;
     d.rows = &rows;

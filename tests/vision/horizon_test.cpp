@@ -328,6 +328,50 @@ TEST(Horizon, WithoutASkyBrighterThanTheGroundTheFrameIsOneImage) {
   expect_same(upside_down, p, std::nan(""), "upside down");
 }
 
+// The row medians are made before the sky test only when the frame before
+// was split; one Binarizer over frames whose test flips back and forth must
+// decide each as OpenCV does alone, and count its histogram whole.
+TEST(Horizon, RowMediansAreTheSameWhicheverFrameCameBefore) {
+  VisionParams p = level_params();
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  p.sky_contrast_levels = 30;
+  p.sky_contrast_frames = 1;  // each frame's own test: OpenCV's reference has no history
+  p.min_contrast_levels = 20;
+  const auto flat_frame = [](std::uint64_t seed) {
+    cv::RNG rng(seed);
+    cv::Mat g(480, 640, CV_8UC1);
+    rng.fill(g, cv::RNG::UNIFORM, 33, 58);
+    cv::rectangle(g, cv::Rect(rng.uniform(0, 500), rng.uniform(0, 300), 90, 150), cv::Scalar(205), cv::FILLED);
+    return g;
+  };
+  Binarizer b(p);
+  core::ImageBuffer mask(640, 480);
+  int split = 0;
+  int unsplit = 0;
+  for (std::uint64_t i = 0; i < 12; ++i) {
+    // n n f n f f n n f n f f: every transition, both ways.
+    const bool natural = (0b011010011010ULL >> (11 - i)) & 1U;
+    const cv::Mat g = natural ? natural_like(640, 480, 240, 20 + i) : flat_frame(40 + i);
+    ASSERT_EQ(opencv_splits(g, p, std::nan("")), natural) << i;
+    b.process(gray_view_of(g), mask);
+    const cv::Mat got(480, 640, CV_8UC1, mask.data());
+    EXPECT_EQ(cv::countNonZero(got != opencv_mask(g, p, std::nan(""))), 0) << "frame " << i;
+    cv::Mat hist;
+    const int channels[] = {0};
+    const int bins[] = {256};
+    const float range[] = {0.0F, 256.0F};
+    const float* ranges[] = {range};
+    cv::calcHist(&g, 1, channels, cv::Mat(), hist, 1, bins, ranges);
+    for (int v = 0; v < 256; ++v) {
+      ASSERT_EQ(static_cast<float>(b.histogram()[static_cast<std::size_t>(v)]), hist.at<float>(v))
+          << "frame " << i << " level " << v;
+    }
+    (natural ? split : unsplit) += 1;
+  }
+  EXPECT_EQ(split, 6);
+  EXPECT_EQ(unsplit, 6);
+}
+
 TEST(Horizon, TheSkyTestAveragedOverFramesRidesOutADarkenedSky) {
   VisionParams p = level_params();
   p.sky_contrast_levels = 30;

@@ -147,8 +147,11 @@ class Binarizer {
   // Otsu, polarity and the contrast rule (floor min_contrast_levels, 0:
   // none) for the pixels counted in h.
   BinarizeDecision::Band decide_band(const Histogram& h, Polarity polarity, int min_contrast_levels) noexcept;
-  // Each row of band (rows y_begin.. of the frame) against its median.
-  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows) const noexcept;
+  // Each row of band (rows y_begin.. of the frame) against its median; the
+  // rows' histograms add up to the band's, which is written to band_histogram
+  // (so the band is read once, not once for the rows and once for Otsu).
+  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows,
+                         Histogram& band_histogram) const noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
@@ -162,6 +165,11 @@ class Binarizer {
   int sky_contrast_frames_ = 1;
   // The running average of sky median - ground median (NaN before the first frame).
   double sky_contrast_average_ = std::numeric_limits<double>::quiet_NaN();
+  // Whether the last split frame was split (its sky test passed): the next
+  // frame's row medians are computed before its own test only then, since
+  // the test changes slowly; a frame that decides otherwise costs one more
+  // pass over its ground band, never a different result.
+  bool expect_split_ = true;
   GroundThreshold ground_threshold_ = GroundThreshold::kOtsu;
   double row_median_k_ = 2.0;
   int row_median_floor_levels_ = 20;
