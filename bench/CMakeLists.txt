@@ -4,8 +4,10 @@
 
 add_executable(vision_bench vision_bench.cpp)
 # The stock chain it times beside ours is tgboa_bench's (the one `tgboa bench` runs).
+# BM_ChainNatural reads pipelines/natural.yaml (tgboa_app_lib) and renders natural frames (tgboa_world).
 target_link_libraries(vision_bench PRIVATE tgboa_plan tgboa_bench tgboa_test_support tgboa_alloc_counter
-                      benchmark::benchmark ${OpenCV_LIBS})
+                      tgboa_app_lib tgboa_world benchmark::benchmark ${OpenCV_LIBS})
+target_compile_definitions(vision_bench PRIVATE TGBOA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(control_bench control_bench.cpp)
 target_link_libraries(control_bench PRIVATE tgboa_plan tgboa_control tgboa_dynamics tgboa_alloc_counter benchmark::benchmark)

@@ -2,23 +2,27 @@
 // frame sizes, beside the stock OpenCV chain a user would write
 // (cvtColor -> bench::StockChain: threshold OTSU -> connectedComponentsWithStats
 // -> per-region countNonZero, the same chain `tgboa bench` runs), on the same
-// seeded frames in the same binary. Each benchmark checks its result against
+// seeded frames in the same binary. Each benchmark of ours checks its result against
 // OpenCV before timing and reports heap allocations per iteration.
 
 #include <benchmark/benchmark.h>
 
 #include <opencv2/imgproc.hpp>
+#include <cstring>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "support/synthetic_frames.hpp"
+#include "tgboa/app/profile.hpp"
 #include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/bench/stock_chain.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/prefilter.hpp"
 #include "tgboa/vision/simd_targets.hpp"
+#include "tgboa/world/world_camera.hpp"
+#include "tgboa/world/world_generator.hpp"
 
 namespace {
 
@@ -112,6 +116,85 @@ void BM_Otsu(benchmark::State& state) {
   report(state, allocs);
 }
 BENCHMARK(BM_Otsu)->Apply(set_size_args);
+
+// The frame's 256-level histogram alone, the chain's largest part: one
+// increment of a counter in L1 per pixel, so bound by the core's load and
+// store ports, not by memory. Beside it, cv::calcHist on one thread (the same
+// counts, checked) and one read of the frame (the memory floor of any pass).
+void BM_Histogram(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  for (const auto& g : set.gray) {
+    vision::Histogram ours{};
+    vision::compute_histogram(vision::gray_view_of(g), ours);
+    cv::Mat theirs;
+    const int channels[] = {0};
+    const int bins[] = {256};
+    const float range[] = {0.0F, 256.0F};
+    const float* ranges[] = {range};
+    cv::calcHist(&g, 1, channels, cv::Mat(), theirs, 1, bins, ranges);
+    for (int v = 0; v < 256; ++v) {
+      if (static_cast<float>(ours[static_cast<std::size_t>(v)]) != theirs.at<float>(v)) {
+        state.SkipWithError("histogram differs from cv::calcHist");
+        return;
+      }
+    }
+  }
+  vision::Histogram h{};
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    vision::compute_histogram(vision::gray_view_of(set.gray[i++ % kFrames]), h);
+    benchmark::DoNotOptimize(h.data());
+    benchmark::ClobberMemory();
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_Histogram)->Apply(set_size_args);
+
+// cv::calcHist on one OpenCV thread (tgboa's histogram is one thread).
+void BM_OpenCvCalcHistOneThread(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(1);
+  cv::Mat hist;
+  const int channels[] = {0};
+  const int bins[] = {256};
+  const float range[] = {0.0F, 256.0F};
+  const float* ranges[] = {range};
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    cv::calcHist(&set.gray[i++ % kFrames], 1, channels, cv::Mat(), hist, 1, bins, ranges);
+    benchmark::DoNotOptimize(hist.data);
+  }
+  report(state, allocs);
+  cv::setNumThreads(before);
+}
+BENCHMARK(BM_OpenCvCalcHistOneThread)->Apply(set_size_args);
+
+// One read of the frame, 8 bytes at a time, summed: what any pass over it costs at least.
+void BM_ReadFrame(benchmark::State& state) {
+  const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    const cv::Mat& g = set.gray[i++ % kFrames];
+    std::uint64_t sum = 0;
+    for (int y = 0; y < g.rows; ++y) {
+      const std::uint8_t* p = g.ptr<std::uint8_t>(y);
+      int x = 0;
+      for (; x + 8 <= g.cols; x += 8) {
+        std::uint64_t w;
+        std::memcpy(&w, p + x, 8);
+        sum += w;
+      }
+      for (; x < g.cols; ++x) sum += p[x];
+    }
+    benchmark::DoNotOptimize(sum);
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_ReadFrame)->Apply(set_size_args);
 
 // vision.prefilter: box3 beside cv::blur doing the same (3x3, replicated
 // edges), checked byte for byte before timing.
@@ -322,6 +405,48 @@ void BM_Chain(benchmark::State& state) {
 }
 BENCHMARK(BM_Chain)->Apply(set_size_args);
 
+// The chain with the natural profile's vision (pipelines/natural.yaml: the
+// 3 x 3 mean, the horizon split, each ground row against its median) on
+// natural frames of seeded worlds, rendered by the world camera from a third
+// of the way to the goal. Before timing, the sky band's threshold is checked
+// against OpenCV's Otsu split of the same rows of cv::blur's frame; the row
+// medians and the labels have their independent references in
+// tests/vision/horizon_test.cpp and prefilter_test.cpp.
+void BM_ChainNatural(benchmark::State& state) {
+  const app::Profile p = app::load_demo_profile(TGBOA_SOURCE_DIR "/pipelines/natural.yaml");
+  constexpr int kW = 640;
+  constexpr int kH = 480;
+  std::vector<cv::Mat> gray(kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    const auto seed = 5000u + static_cast<std::uint32_t>(i);
+    const world::World w = world::generate_world(p.world, seed);
+    world::WorldCamera camera(p.camera, kW, kH, p.render, seed);
+    const Eigen::Vector3d along = w.goal_m - w.start_m;
+    camera.render(w, w.start_m + along / 3.0, std::atan2(along.y(), along.x()), 0, gray[static_cast<std::size_t>(i)]);
+  }
+  plan::FrameAnalyzer analyzer(p.vision, p.camera, p.plan);
+  for (const cv::Mat& g : gray) {
+    const auto& a = analyzer.analyze(vision::gray_view_of(g));
+    if (a.decision.split_row_px == vision::BinarizeDecision::kNoSplit) continue;
+    cv::Mat blurred;
+    cv::Mat mask;
+    cv::blur(g, blurred, cv::Size(3, 3), cv::Point(-1, -1), cv::BORDER_REPLICATE);
+    const double t = cv::threshold(blurred.rowRange(0, a.decision.split_row_px), mask, 0, 255,
+                                   cv::THRESH_BINARY | cv::THRESH_OTSU);
+    if (static_cast<int>(t) != a.threshold) {
+      state.SkipWithError("sky band threshold differs from OpenCV's Otsu split of the blurred sky rows");
+      return;
+    }
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(analyzer.analyze(vision::gray_view_of(gray[i++ % kFrames])).plan.selected_index);
+  }
+  report(state, allocs);
+}
+BENCHMARK(BM_ChainNatural)->Unit(benchmark::kMicrosecond);
+
 // The chain as it was before the label stage thresholded the frame itself:
 // Binarizer::process writes the mask, the labeller reads it back. Beside
 // BM_Chain (the fused path the pipeline and analyze run), what the fusion buys.
@@ -447,6 +572,21 @@ void BM_OpenCvThresholdOtsu(benchmark::State& state) {
   report(state, allocs);
 }
 BENCHMARK(BM_OpenCvThresholdOtsu)->Apply(set_size_args);
+
+// The two kernels again on one OpenCV thread: which stage of the stock chain
+// grows when OpenCV is held to one thread (BM_StockChainFromGrayOneThread).
+void on_one_opencv_thread(benchmark::State& state, void (*kernel)(benchmark::State&)) {
+  const int before = cv::getNumThreads();
+  cv::setNumThreads(1);
+  kernel(state);
+  cv::setNumThreads(before);
+}
+void BM_OpenCvConnectedComponentsWithStatsOneThread(benchmark::State& state) {
+  on_one_opencv_thread(state, BM_OpenCvConnectedComponentsWithStats);
+}
+void BM_OpenCvThresholdOtsuOneThread(benchmark::State& state) { on_one_opencv_thread(state, BM_OpenCvThresholdOtsu); }
+BENCHMARK(BM_OpenCvConnectedComponentsWithStatsOneThread)->Apply(set_size_args);
+BENCHMARK(BM_OpenCvThresholdOtsuOneThread)->Apply(set_size_args);
 
 }  // namespace
 
