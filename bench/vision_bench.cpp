@@ -121,17 +121,22 @@ BENCHMARK(BM_Otsu)->Apply(set_size_args);
 // increment of a counter in L1 per pixel, so bound by the core's load and
 // store ports, not by memory. Beside it, cv::calcHist on one thread (the same
 // counts, checked) and one read of the frame (the memory floor of any pass).
+// cv::calcHist of an 8-bit frame: 256 bins of one level each, as float counts.
+void opencv_histogram(const cv::Mat& gray, cv::Mat& hist) {
+  const int channels[] = {0};
+  const int bins[] = {256};
+  const float range[] = {0.0F, 256.0F};
+  const float* ranges[] = {range};
+  cv::calcHist(&gray, 1, channels, cv::Mat(), hist, 1, bins, ranges);
+}
+
 void BM_Histogram(benchmark::State& state) {
   const auto& set = frames(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   for (const auto& g : set.gray) {
     vision::Histogram ours{};
     vision::compute_histogram(vision::gray_view_of(g), ours);
     cv::Mat theirs;
-    const int channels[] = {0};
-    const int bins[] = {256};
-    const float range[] = {0.0F, 256.0F};
-    const float* ranges[] = {range};
-    cv::calcHist(&g, 1, channels, cv::Mat(), theirs, 1, bins, ranges);
+    opencv_histogram(g, theirs);
     for (int v = 0; v < 256; ++v) {
       if (static_cast<float>(ours[static_cast<std::size_t>(v)]) != theirs.at<float>(v)) {
         state.SkipWithError("histogram differs from cv::calcHist");
@@ -157,14 +162,10 @@ void BM_OpenCvCalcHistOneThread(benchmark::State& state) {
   const int before = cv::getNumThreads();
   cv::setNumThreads(1);
   cv::Mat hist;
-  const int channels[] = {0};
-  const int bins[] = {256};
-  const float range[] = {0.0F, 256.0F};
-  const float* ranges[] = {range};
   std::size_t i = 0;
   const bench::AllocCounter allocs;
   for (auto _ : state) {
-    cv::calcHist(&set.gray[i++ % kFrames], 1, channels, cv::Mat(), hist, 1, bins, ranges);
+    opencv_histogram(set.gray[i++ % kFrames], hist);
     benchmark::DoNotOptimize(hist.data);
   }
   report(state, allocs);
