@@ -13,7 +13,8 @@ nlohmann::json world_json(const world::World& w) {
   for (const auto& o : w.obstacles) {
     switch (o.shape) {
       case world::Obstacle::Shape::kBox:
-        obstacles.push_back({{"shape", "box"}, {"center", vec_json(o.center_m)}, {"half_extents", vec_json(o.half_extents_m)}});
+        obstacles.push_back(
+            {{"shape", "box"}, {"center", vec_json(o.center_m)}, {"half_extents", vec_json(o.half_extents_m)}});
         break;
       case world::Obstacle::Shape::kPole:
         obstacles.push_back(

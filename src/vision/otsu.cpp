@@ -158,7 +158,6 @@ void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBo
         h[i] = c;
       }
     }
-    if (band.width_px <= 0) h.fill(0);
     for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
     // The median: the lowest level with at least half the row at or below it.
     const std::uint32_t half = (static_cast<std::uint32_t>(band.width_px) + 1) / 2;

@@ -165,8 +165,8 @@ class Binarizer {
   int sky_contrast_frames_ = 1;
   // The running average of sky median - ground median (NaN before the first frame).
   double sky_contrast_average_ = std::numeric_limits<double>::quiet_NaN();
-  // Whether the last split frame was split (its sky test passed): the next
-  // frame's row medians are computed before its own test only then, since
+  // Whether the last frame with both bands was split (its sky test passed):
+  // the next frame's row medians are computed before its own test only then, since
   // the test changes slowly; a frame that decides otherwise costs one more
   // pass over its ground band, never a different result.
   bool expect_split_ = true;
