@@ -1,4 +1,4 @@
-// `tgboa analyze IMAGE... [--config FILE] [--select K] [--json] [--overlay OUT.png]`
+// `tgboa analyze IMAGE... [--config FILE] [--select K] [--attitude R,P] [--json] [--overlay OUT.png]`
 // Flags -> report::AnalyzeSettings -> report::analyze_images() (include/tgboa/
 // report/analyze_run.hpp): the paper's per-frame algorithm on still images,
 // reported as text or JSON. What stays here is what only the CLI knows: the
@@ -6,9 +6,11 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -26,7 +28,30 @@ struct AnalyzeOptions {
   int select = 0;
   bool json = false;
   std::string overlay;
+  std::string attitude;  // "ROLL,PITCH" in degrees; empty: a level camera
 };
+
+// "ROLL,PITCH" in degrees, each finite and within a half turn.
+vision::CameraAttitude parse_attitude(const std::string& text) {
+  const auto bad = [&text](const std::string& why) {
+    return UsageError("--attitude " + text + ": " + why + " (ROLL,PITCH in degrees, e.g. 12,-5)");
+  };
+  const std::size_t comma = text.find(',');
+  if (comma == std::string::npos || text.find(',', comma + 1) != std::string::npos) throw bad("needs two numbers");
+  const auto number = [&](const std::string& part) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(part, &used);
+    } catch (const std::exception&) {
+      throw bad("'" + part + "' is not a number");
+    }
+    if (used != part.size() || !std::isfinite(v)) throw bad("'" + part + "' is not a number");
+    if (std::abs(v) > 180.0) throw bad("'" + part + "' is beyond +-180 degrees");
+    return v * std::numbers::pi / 180.0;
+  };
+  return vision::CameraAttitude{number(text.substr(0, comma)), number(text.substr(comma + 1))};
+}
 
 report::AnalyzeSettings analyze_settings(const AnalyzeOptions& opt) {
   const Profile profile = load_profile(opt.config);
@@ -49,6 +74,12 @@ report::AnalyzeSettings analyze_settings(const AnalyzeOptions& opt) {
   s.camera = profile.camera;
   s.plan = profile.plan;
   s.select_id = opt.select;
+  if (!opt.attitude.empty()) {
+    s.attitude = parse_attitude(opt.attitude);
+    if (profile.vision.horizon != vision::Horizon::kAttitude) {
+      throw UsageError("--attitude: the profile's vision.horizon is not attitude, so nothing would use it");
+    }
+  }
   s.json = opt.json;
   s.overlay_path = opt.overlay;
   return s;
@@ -75,6 +106,9 @@ void add_analyze_command(CLI::App& app, CommandRegistry& registry) {
   sub->add_option("--config", opt->config, "YAML run profile (default: built-in, = pipelines/paper.yaml)");
   sub->add_option("--select", opt->select, "Fly region K instead of the selector's choice (reproduces the paper's runs)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--attitude", opt->attitude,
+                  "ROLL,PITCH: the camera's attitude in degrees (FLU, pitch positive nose down) for every image, "
+                  "where vision.horizon: attitude places the horizon; without it the camera is level");
   sub->add_flag("--json", opt->json, "One JSON object per image on stdout");
   sub->add_option("--overlay", opt->overlay, "Write the annotated frame (PNG); several images get -1, -2, ... suffixes");
   registry.add(sub, [opt] { return run_analyze(*opt); });

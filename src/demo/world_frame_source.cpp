@@ -23,7 +23,8 @@ WorldView::WorldView(const world::World& world, const plan::CameraParams& camera
       truth_(truth),
       video_every_(demo.video_every_frames),
       video_max_s_(demo.video_max_s),
-      period_ns_(static_cast<std::int64_t>(std::llround(1e9 / demo.fps_hz))) {
+      period_ns_(static_cast<std::int64_t>(std::llround(1e9 / demo.fps_hz))),
+      body_mount_(render.camera_mount == world::CameraMount::kBody) {
   distance_m_.store(judge_.distance_to_goal_m());
 }
 
@@ -46,6 +47,8 @@ bool WorldView::observe(std::uint64_t k, const pipeline::VehicleSnapshot& v) {
   last_t_s_ = v.t_s;
   last_euler_rad_ = v.euler_rad;
   camera_.render(*world_, pose, k, frame_);
+  camera_roll_rad_ = body_mount_ ? v.euler_rad.x() : 0.0;
+  camera_pitch_rad_ = body_mount_ ? v.euler_rad.y() : 0.0;
   if (truth_ != nullptr) truth_->add_frame(pts_ns(k), camera_.truth_mask(), camera_.truth_labels());
   if (video_ != nullptr && k % static_cast<std::uint64_t>(video_every_) == 0 && v.t_s <= video_max_s_) {
     video_->add(frame_, v, judge_.distance_to_goal_m(), static_cast<std::int64_t>(k) * period_ns_);
@@ -77,6 +80,9 @@ pipeline::SourceEnd WorldFrameSource::run(pipeline::FrameSink& sink) {
     frame.y = vision::gray_view_of(view_.frame());
     frame.pts_ns = view_.pts_ns(k);
     frame.arrival_ns = core::monotonic_ns();
+    frame.has_camera_attitude = true;
+    frame.camera_roll_rad = view_.camera_roll_rad();
+    frame.camera_pitch_rad = view_.camera_pitch_rad();
     frames_.fetch_add(1, std::memory_order_relaxed);
     if (!sink.on_frame(frame)) return {true, false, "stopped by the pipeline"};
   }

@@ -17,6 +17,7 @@
 #include "tgboa/pipeline/goal_planner.hpp"
 #include "tgboa/pipeline/plan_message.hpp"
 #include "tgboa/pipeline/simulated_vehicle.hpp"
+#include "tgboa/plan/camera_model.hpp"
 #include "tgboa/plan/trajectory_planner.hpp"
 #include "tgboa/vision/otsu.hpp"
 #include "tgboa/vision/prefilter.hpp"
@@ -185,6 +186,17 @@ class IngestSink final : public FrameSink {
     slot.pts_ns = f.pts_ns;
     slot.has_capture_time = f.has_capture_time;
     slot.capture_unix_ns = f.capture_unix_ns;
+    slot.has_attitude = false;
+    if (s_.config.vision.horizon == vision::Horizon::kAttitude) {
+      slot.has_attitude = true;
+      if (f.has_camera_attitude) {
+        slot.attitude = vision::CameraAttitude{f.camera_roll_rad, f.camera_pitch_rad};
+      } else {
+        // A stream does not carry the attitude: the vehicle's last report,
+        // as old as the camera's latency plus one control step.
+        slot.attitude = vehicle_attitude();
+      }
+    }
     slot.t = FrameTimes{};
     slot.t.arrival_ns = f.arrival_ns;
     slot.t.ingested_ns = core::monotonic_ns();
@@ -193,6 +205,16 @@ class IngestSink final : public FrameSink {
   }
 
  private:
+  vision::CameraAttitude vehicle_attitude() noexcept {
+    try {
+      const VehicleSnapshot v = s_.vehicle.feedback().latest();
+      return vision::CameraAttitude{v.euler_rad.x(), v.euler_rad.y()};
+    } catch (const std::system_error& e) {
+      s_.fail("ingest", e.what());
+      return {};
+    }
+  }
+
   void settle_unplanned() noexcept {
     try {
       s_.vehicle.feedback().settle_unplanned();
@@ -350,7 +372,8 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
   for (SlotIndex i = 0; i < s.pool.size(); ++i) s.free_slots.push(i, s.keep_waiting());
   PlanInbox inbox(s.mailbox, s.abort);
 
-  vision::Binarizer binarizer(config.vision, config.camera.cy_px);
+  vision::Binarizer binarizer(config.vision, plan::horizon_camera(config.camera));
+  binarizer.reserve(config.pipeline.max_width_px, config.pipeline.max_height_px);
   vision::RegionCorrelator correlator(config.vision);
   correlator.reserve(config.pipeline.max_width_px, config.pipeline.max_height_px);
 
@@ -376,7 +399,7 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
         // The decision alone: the label stage thresholds the frame as it
         // extracts runs, so no mask is written and read back in between.
         slot.vision_gray = vision::prefiltered(config.vision.prefilter, slot.gray.view(), slot.filtered);
-        slot.decision = binarizer.decide(slot.vision_gray, slot.row_bounds);
+        slot.decision = binarizer.decide(slot.vision_gray, slot.row_bounds, slot.has_attitude ? &slot.attitude : nullptr);
         slot.threshold = slot.decision.threshold;
         slot.t.binarized_ns = core::monotonic_ns();
       });

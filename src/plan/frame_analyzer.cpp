@@ -2,6 +2,7 @@
 
 #include <chrono>
 
+#include "tgboa/plan/camera_model.hpp"
 #include "tgboa/vision/prefilter.hpp"
 
 namespace tgboa::plan {
@@ -17,7 +18,7 @@ FrameAnalyzer::FrameAnalyzer(const vision::VisionParams& vision, const CameraPar
     : vision_params_(vision),
       camera_params_(camera),
       plan_params_(plan),
-      binarizer_(vision, camera.cy_px),
+      binarizer_(vision, horizon_camera(camera)),
       correlator_(vision) {}
 
 void FrameAnalyzer::prepare(int width_px, int height_px) {
@@ -31,17 +32,20 @@ void FrameAnalyzer::prepare(int width_px, int height_px) {
   planner_ = std::move(planner);  // the old planner refers to the old grid: replace it first
   grid_ = std::move(grid);
   labeller_.reserve(width_px, height_px);
+  rows_.reserve(width_px, height_px);
+  binarizer_.reserve(width_px, height_px);
   filtered_.reserve(width_px, height_px);
   correlator_.reserve(width_px, height_px);
 }
 
-const FrameAnalysis& FrameAnalyzer::analyze(const core::GrayView& gray, int forced_region_id, int current_index) {
+const FrameAnalysis& FrameAnalyzer::analyze(const core::GrayView& gray, int forced_region_id, int current_index,
+                                            const vision::CameraAttitude* attitude) {
   prepare(gray.width_px, gray.height_px);
   const auto t0 = Clock::now();
   // As the pipeline's stages: the decision, then the labeller thresholds the
   // frame itself while it extracts runs (no mask is written).
   const core::GrayView seen = vision::prefiltered(vision_params_.prefilter, gray, filtered_);
-  const vision::BinarizeDecision decision = binarizer_.decide(seen);
+  const vision::BinarizeDecision decision = binarizer_.decide(seen, rows_, attitude);
   result_.threshold = decision.threshold;
   result_.decision = decision;
   const auto t1 = Clock::now();

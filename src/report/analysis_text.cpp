@@ -36,8 +36,15 @@ void print_analysis(std::ostream& out, const std::string& image_path, int width_
             ? fmt::format("each row against its median (k {}, floor {} levels)", vision_params.row_median_k,
                           vision_params.row_median_floor_levels)
             : fmt::format("{} (Otsu, {} objects{})", d.ground.threshold, polarity(d.ground.dark), fill(d.ground.fill));
-    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above row {}; ground {}\n", d.threshold,
-                       polarity(d.dark), fill(d.fill), d.split_row_px, ground);
+    // A tilted horizon by the rows where it meets the frame's left and right edges.
+    const auto edge_row = [&d](double x) { return -(d.horizon.up0 + d.horizon.up_per_x * x) / d.horizon.up_per_y - 0.5; };
+    const std::string where =
+        !d.tilted() ? fmt::format("row {}", d.split_row_px)
+        : d.horizon.up_per_y != 0.0
+            ? fmt::format("the horizon from row {:.1f} (left) to {:.1f} (right)", edge_row(0.0), edge_row(width_px))
+            : std::string("a vertical horizon");
+    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above {}; ground {}\n", d.threshold, polarity(d.dark),
+                       fill(d.fill), where, ground);
   }
   const auto& objects = a.components.objects;
   out << fmt::format("objects: {}", a.occupancy.kept_objects);

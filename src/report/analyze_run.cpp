@@ -42,8 +42,9 @@ bool analyze_images(const AnalyzeSettings& settings, std::ostream& out) {
       throw SelectError(settings.select_id, analyzer.grid().region_count());
     }
     // Analyse twice and report the second timing (see the header).
-    analyzer.analyze(view, settings.select_id);
-    const plan::FrameAnalysis& a = analyzer.analyze(view, settings.select_id);
+    const vision::CameraAttitude* attitude = settings.attitude ? &*settings.attitude : nullptr;
+    analyzer.analyze(view, settings.select_id, -1, attitude);
+    const plan::FrameAnalysis& a = analyzer.analyze(view, settings.select_id, -1, attitude);
     if (settings.json) {
       out << analysis_json(path, gray.cols, gray.rows, analyzer, a).dump() << "\n";
     } else {

@@ -91,10 +91,50 @@ ComponentSet ComponentLabeller::process(const core::GrayView& gray, const Binari
   return process(gray, d);
 }
 
+namespace {
+// extract_runs_outside() for ground lines that are not rows (RowBounds): each
+// pixel against its own line's bounds, so one scalar compare a pixel. image
+// is columns x_begin.. of the frame.
+int extract_runs_along_lines(const core::GrayView& image, const RowBounds& rows, int x_begin, int y_begin,
+                             detail::RunSink& sink) noexcept {
+  const auto row_max = static_cast<std::size_t>((image.width_px + 1) / 2);
+  const std::int32_t* offset = rows.line_of_column.data() + x_begin;
+  int y = y_begin;
+  for (; y < image.height_px; ++y) {
+    if (static_cast<std::size_t>(sink.count) + row_max > sink.capacity) break;
+    sink.row_offsets[y] = sink.count;
+    const std::uint8_t* p = image.row(y);
+    bool inside = false;
+    std::int32_t begin = 0;
+    for (std::int32_t x = 0; x < image.width_px; ++x) {
+      const auto line = static_cast<std::size_t>(y + offset[x]);
+      const bool object = p[x] < rows.lo[line] || p[x] > rows.hi[line];
+      if (object != inside) {
+        if (object) {
+          begin = x;
+        } else {
+          sink.runs[sink.count++] = Run{y, begin, x, 0};
+        }
+        inside = object;
+      }
+    }
+    if (inside) sink.runs[sink.count++] = Run{y, begin, image.width_px, 0};
+  }
+  return y;
+}
+}  // namespace
+
 void ComponentLabeller::collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band,
-                                     const RowBounds* rows, int y_begin, int y_end) noexcept {
+                                     const RowBounds* rows, int y_begin, int y_end, int x_begin) noexcept {
   switch (band.fill) {
     case BinarizeDecision::Fill::kRows:
+      if (!rows->line_of_column.empty()) {
+        collect_with(core::GrayView{gray.data, gray.width_px, y_end, gray.stride_bytes}, y_begin,
+                     [rows, x_begin](const core::GrayView& im, int y, detail::RunSink& sink) {
+                       return extract_runs_along_lines(im, *rows, x_begin, y, sink);
+                     });
+        break;
+      }
       collect_with(core::GrayView{gray.data, gray.width_px, y_end, gray.stride_bytes}, y_begin,
                    [rows](const core::GrayView& im, int y, detail::RunSink& sink) {
                      return detail::extract_runs_outside(im, rows->lo.data(), rows->hi.data(), y, sink);
@@ -126,9 +166,48 @@ void ComponentLabeller::collect_band(const core::GrayView& gray, const BinarizeD
   }
 }
 
+void ComponentLabeller::collect_piece(const core::GrayView& gray, const BinarizeDecision::Band& band,
+                                      const RowBounds* rows, int y, int x_begin, int x_end) noexcept {
+  if (x_end <= x_begin) return;
+  const std::int32_t row_start = x_begin == 0 ? runs_count_ : row_offsets_[static_cast<std::size_t>(y)];
+  const std::int32_t first = runs_count_;
+  // The piece as a frame of y + 1 rows whose columns start at x_begin: the
+  // band's kernel then reads row y only and writes its runs as row y's.
+  collect_band(core::GrayView{gray.data + x_begin, x_end - x_begin, y + 1, gray.stride_bytes}, band, rows, y, y + 1,
+               x_begin);
+  row_offsets_[static_cast<std::size_t>(y)] = row_start;
+  for (std::int32_t i = first; i < runs_count_; ++i) {
+    runs_[static_cast<std::size_t>(i)].x_begin += x_begin;
+    runs_[static_cast<std::size_t>(i)].x_end += x_begin;
+  }
+  // A run that reaches the piece's left edge continues the row's run that
+  // ends there: one run, as a whole row's kernel would have made it.
+  if (first > row_start && runs_count_ > first && runs_[static_cast<std::size_t>(first) - 1].x_end == x_begin &&
+      runs_[static_cast<std::size_t>(first)].x_begin == x_begin) {
+    runs_[static_cast<std::size_t>(first) - 1].x_end = runs_[static_cast<std::size_t>(first)].x_end;
+    std::copy(runs_.begin() + first + 1, runs_.begin() + runs_count_, runs_.begin() + first);
+    --runs_count_;
+  }
+}
+
 ComponentSet ComponentLabeller::process(const core::GrayView& gray, const BinarizeDecision& decision) noexcept {
   begin_frame(gray.width_px, gray.height_px);
   const int height = std::max(gray.height_px, 0);
+  if (decision.tilted()) {
+    for (int y = 0; y < height; ++y) {
+      const HorizonLine::Span sky = decision.horizon.sky_span(y, gray.width_px);
+      if (sky.begin == sky.end) {
+        collect_piece(gray, decision.ground, decision.rows, y, 0, gray.width_px);
+      } else if (sky.begin == 0) {
+        collect_piece(gray, decision.sky(), decision.rows, y, 0, sky.end);
+        collect_piece(gray, decision.ground, decision.rows, y, sky.end, gray.width_px);
+      } else {
+        collect_piece(gray, decision.ground, decision.rows, y, 0, sky.begin);
+        collect_piece(gray, decision.sky(), decision.rows, y, sky.begin, gray.width_px);
+      }
+    }
+    return finish();
+  }
   const int split = std::clamp(decision.split_row_px, 0, height);
   collect_band(gray, decision.sky(), decision.rows, 0, split);
   collect_band(gray, decision.ground, decision.rows, split, height);

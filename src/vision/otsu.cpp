@@ -111,18 +111,98 @@ int median_level(const Histogram& h) noexcept {
 }
 }  // namespace
 
-int Binarizer::split_row_px(int height_px) const noexcept {
-  if (horizon_ == Horizon::kNone) return BinarizeDecision::kNoSplit;
-  const double cy = std::isnan(horizon_cy_px_) ? height_px / 2.0 : horizon_cy_px_;
-  // Row v shows the sky when its centre v + 0.5 lies above cy.
-  const double row = std::ceil(cy - 0.5);
-  return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(std::max(height_px, 0))));
+namespace {
+// Counts in four interleaved tables (equal neighbours do not serialise on
+// one counter), added into a histogram by drain_into().
+class Counts {
+ public:
+  void add(const std::uint8_t* p, int n) noexcept {
+    int x = 0;
+    for (; x + 4 <= n; x += 4) {
+      std::uint32_t w;
+      std::memcpy(&w, p + x, 4);
+      ++t_[0][w & 0xFF];
+      ++t_[1][(w >> 8) & 0xFF];
+      ++t_[2][(w >> 16) & 0xFF];
+      ++t_[3][w >> 24];
+    }
+    for (; x < n; ++x) ++t_[0][p[x]];
+  }
+  void drain_into(Histogram& h) const noexcept {
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = t_[0][i] + t_[1][i] + t_[2][i] + t_[3][i];
+  }
+
+ private:
+  alignas(64) std::array<std::array<std::uint32_t, 256>, 4> t_{};
+};
+
+// The ground columns of a row whose sky is `sky` (a prefix, a suffix, all or
+// none of the row): the rest of it.
+HorizonLine::Span ground_of(HorizonLine::Span sky, int width_px) noexcept {
+  if (sky.begin == sky.end) return {0, width_px};
+  return sky.begin == 0 ? HorizonLine::Span{sky.end, width_px} : HorizonLine::Span{0, sky.begin};
+}
+}  // namespace
+
+HorizonLine::Span HorizonLine::sky_span(int y, int width_px) const noexcept {
+  if (width_px <= 0) return {0, 0};
+  const double row_up = up0 + up_per_y * (y + 0.5);
+  if (up_per_x == 0.0) return row_up > 0.0 ? Span{0, width_px} : Span{0, 0};
+  // up changes sign where x + 0.5 = -row_up / up_per_x. The estimate is
+  // settled on sky() itself, so a span never disagrees with the predicate
+  // by a rounding.
+  const double cross = std::clamp(-row_up / up_per_x - 0.5, -1.0, static_cast<double>(width_px) + 1.0);
+  if (up_per_x > 0.0) {  // the sky is to the right
+    int b = std::clamp(static_cast<int>(std::ceil(cross)), 0, width_px);
+    while (b > 0 && sky(b - 1, y)) --b;
+    while (b < width_px && !sky(b, y)) ++b;
+    return {b, width_px};
+  }
+  int e = std::clamp(static_cast<int>(std::floor(cross)) + 1, 0, width_px);
+  while (e < width_px && sky(e, y)) ++e;
+  while (e > 0 && !sky(e - 1, y)) --e;
+  return {0, e};
 }
 
-void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows,
-                                  Histogram& band_histogram) const noexcept {
-  const bool below = ground_polarity_ != Polarity::kBright;  // darker than the row is an object
-  const bool above = ground_polarity_ != Polarity::kDark;    // brighter than the row is an object
+namespace {
+// Row v shows the sky when its centre v + 0.5 lies above horizon_v_px.
+int row_below(double horizon_v_px, int height_px) noexcept {
+  const double row = std::ceil(horizon_v_px - 0.5);
+  return static_cast<int>(std::clamp(row, 0.0, static_cast<double>(std::max(height_px, 0))));
+}
+}  // namespace
+
+int Binarizer::split_row_px(int height_px) const noexcept {
+  if (horizon_ == Horizon::kNone) return BinarizeDecision::kNoSplit;
+  return row_below(std::isnan(camera_.cy_px) ? height_px / 2.0 : camera_.cy_px, height_px);
+}
+
+HorizonLine Binarizer::horizon_line(int width_px, int height_px, const CameraAttitude& attitude) const noexcept {
+  const double cx = std::isnan(camera_.cx_px) ? width_px / 2.0 : camera_.cx_px;
+  const double cy = std::isnan(camera_.cy_px) ? height_px / 2.0 : camera_.cy_px;
+  HorizonLine line;
+  if (std::isnan(camera_.fx_px) || std::isnan(camera_.fy_px)) {
+    line.up0 = cy;
+    line.up_per_y = -1.0;
+    return line;
+  }
+  // The pixel's ray in the body frame (FLU) is (1, -(u - cx) / fx,
+  // -(v - cy) / fy), u = x + 0.5, v = y + 0.5 (plan::CameraModel); its world
+  // z is the third row of Rz(yaw) Ry(pitch) Rx(roll) applied to it, which no
+  // yaw changes: (-sin pitch, sin roll cos pitch, cos roll cos pitch).
+  const double sr = std::sin(attitude.roll_rad);
+  const double cr = std::cos(attitude.roll_rad);
+  const double sp = std::sin(attitude.pitch_rad);
+  const double cp = std::cos(attitude.pitch_rad);
+  line.up_per_x = -sr * cp / camera_.fx_px;
+  line.up_per_y = -cr * cp / camera_.fy_px;
+  line.up0 = -sp - line.up_per_x * cx - line.up_per_y * cy;
+  return line;
+}
+
+template <class GroundColumns>
+void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows, Histogram& band_histogram,
+                                  GroundColumns&& ground) const noexcept {
   // A row's counts in four interleaved tables, as in the frame's histogram: a
   // ground row repeats its levels, and with one table the increments of equal
   // neighbours would serialise on store-to-load forwarding. 16-bit counts
@@ -134,9 +214,17 @@ void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBo
   std::array<std::uint32_t, 256> h{};
   band_histogram.fill(0);
   for (int y = 0; y < band.height_px; ++y) {
-    const std::uint8_t* p = band.row(y);
-    for (int x0 = 0; x0 < band.width_px; x0 += kChunkPx) {
-      const int x1 = std::min(band.width_px, x0 + kChunkPx);
+    const HorizonLine::Span columns = ground(y_begin + y);
+    const int width = columns.end - columns.begin;
+    const auto row = static_cast<std::size_t>(y_begin + y);
+    if (width <= 0) {  // no ground in this row: its bounds are never read
+      rows.lo[row] = 0;
+      rows.hi[row] = 255;
+      continue;
+    }
+    const std::uint8_t* p = band.row(y) + columns.begin;
+    for (int x0 = 0; x0 < width; x0 += kChunkPx) {
+      const int x1 = std::min(width, x0 + kChunkPx);
       int x = x0;
       for (; x + 4 <= x1; x += 4) {
         std::uint32_t w;
@@ -159,31 +247,141 @@ void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBo
       }
     }
     for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
-    // The median: the lowest level with at least half the row at or below it.
-    const std::uint32_t half = (static_cast<std::uint32_t>(band.width_px) + 1) / 2;
-    int median = 0;
-    for (std::uint32_t seen = h[0]; seen < half; seen += h[static_cast<std::size_t>(++median)]) {
+    set_bounds(h, static_cast<std::uint32_t>(width), row, rows);
+  }
+}
+
+void Binarizer::set_bounds(const std::array<std::uint32_t, 256>& h, std::uint32_t n, std::size_t line,
+                           RowBounds& rows) const noexcept {
+  const bool below = ground_polarity_ != Polarity::kBright;  // darker than the line is an object
+  const bool above = ground_polarity_ != Polarity::kDark;    // brighter than the line is an object
+  // The median: the lowest level with at least half the line at or below it.
+  const std::uint32_t half = (n + 1) / 2;
+  int median = 0;
+  for (std::uint32_t seen = h[0]; seen < half; seen += h[static_cast<std::size_t>(++median)]) {
+  }
+  // The median absolute deviation: the smallest d with at least half the
+  // line within [median - d, median + d].
+  int mad = 0;
+  for (std::uint32_t within = h[static_cast<std::size_t>(median)]; within < half;) {
+    ++mad;
+    if (median - mad >= 0) within += h[static_cast<std::size_t>(median - mad)];
+    if (median + mad <= 255) within += h[static_cast<std::size_t>(median + mad)];
+  }
+  const int d = std::max(row_median_floor_levels_,
+                         static_cast<int>(std::lround(row_median_k_ * 1.4826 * static_cast<double>(mad))));
+  rows.lo[line] = static_cast<std::uint8_t>(below ? std::max(median - d, 0) : 0);
+  rows.hi[line] = static_cast<std::uint8_t>(above ? std::min(median + d, 255) : 255);
+}
+
+namespace {
+// Ground lines: columns' offsets (RowBounds::line_of_column) of lines
+// parallel to the horizon, at most 45 degrees from the rows (a steeper
+// horizon keeps 45-degree lines: still a partition of the ground, followed
+// less closely). Returns the number of lines in a frame height_px tall.
+int ground_lines(const HorizonLine& line, int width_px, int height_px, std::vector<std::int32_t>& line_of_column) {
+  // The horizon's slope in the image, dy/dx (up is constant along it).
+  const double slope =
+      line.up_per_y != 0.0 ? std::clamp(-line.up_per_x / line.up_per_y, -1.0, 1.0) : (line.up_per_x > 0 ? 1.0 : -1.0);
+  line_of_column.resize(static_cast<std::size_t>(width_px));
+  std::int32_t lowest = 0;
+  std::int32_t highest = 0;
+  for (int x = 0; x < width_px; ++x) {
+    const auto shift = static_cast<std::int32_t>(std::lround(slope * (x + 0.5 - width_px / 2.0)));
+    line_of_column[static_cast<std::size_t>(x)] = -shift;
+    lowest = std::min(lowest, -shift);
+    highest = std::max(highest, -shift);
+  }
+  for (auto& c : line_of_column) c -= lowest;  // the first line is 0
+  return height_px + (highest - lowest);
+}
+}  // namespace
+
+void Binarizer::reserve(int max_width_px, int max_height_px) {
+  own_rows_.reserve(max_width_px, max_height_px);
+  if (horizon_ == Horizon::kAttitude && ground_threshold_ == GroundThreshold::kRowMedian) {
+    line_counts_.reserve((static_cast<std::size_t>(max_width_px) + static_cast<std::size_t>(max_height_px) + 1) * 256);
+  }
+}
+
+void Binarizer::line_median_bounds(const core::GrayView& gray, const HorizonLine& line, RowBounds& rows,
+                                   Histogram& band_histogram) {
+  const int w = gray.width_px;
+  const int lines = ground_lines(line, w, gray.height_px, rows.line_of_column);
+  const auto line_count = static_cast<std::size_t>(lines);
+  if (rows.lo.size() < line_count) {
+    rows.lo.resize(line_count);
+    rows.hi.resize(line_count);
+  }
+  // One 16-bit table per line (a line has at most one pixel per column; the
+  // caller keeps frames wider than 65535 px off this path); zero between calls.
+  if (line_counts_.size() < line_count * 256) line_counts_.resize(line_count * 256);
+  const std::int32_t* offset = rows.line_of_column.data();
+  for (int y = 0; y < gray.height_px; ++y) {
+    const HorizonLine::Span g = ground_of(line.sky_span(y, w), w);
+    const std::uint8_t* p = gray.row(y);
+    // Pixel x of this row is on line y + offset[x].
+    std::uint16_t* row_lines = line_counts_.data() + static_cast<std::size_t>(y) * 256;
+    for (int x = g.begin; x < g.end; ++x) {
+      ++row_lines[static_cast<std::size_t>(offset[x]) * 256 + p[x]];
     }
-    // The median absolute deviation: the smallest d with at least half the
-    // row within [median - d, median + d].
-    int mad = 0;
-    for (std::uint32_t within = h[static_cast<std::size_t>(median)]; within < half;) {
-      ++mad;
-      if (median - mad >= 0) within += h[static_cast<std::size_t>(median - mad)];
-      if (median + mad <= 255) within += h[static_cast<std::size_t>(median + mad)];
+  }
+  band_histogram.fill(0);
+  std::array<std::uint32_t, 256> h{};
+  for (std::size_t l = 0; l < line_count; ++l) {
+    std::uint16_t* counts = line_counts_.data() + l * 256;
+    std::uint32_t n = 0;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      h[i] = counts[i];
+      n += counts[i];
+      counts[i] = 0;
     }
-    const int d = std::max(row_median_floor_levels_,
-                           static_cast<int>(std::lround(row_median_k_ * 1.4826 * static_cast<double>(mad))));
-    const auto row = static_cast<std::size_t>(y_begin + y);
-    rows.lo[row] = static_cast<std::uint8_t>(below ? std::max(median - d, 0) : 0);
-    rows.hi[row] = static_cast<std::uint8_t>(above ? std::min(median + d, 255) : 255);
+    if (n == 0) {  // no ground on this line: its bounds are never read
+      rows.lo[l] = 0;
+      rows.hi[l] = 255;
+      continue;
+    }
+    for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
+    set_bounds(h, n, l, rows);
   }
 }
 
 BinarizeDecision Binarizer::decide(const core::GrayView& gray) noexcept { return decide(gray, own_rows_); }
 
 BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) noexcept {
+  return decide(gray, rows, nullptr);
+}
+
+bool Binarizer::sky_seen(bool both_bands) noexcept {
+  bool seen = both_bands;
+  if (sky_contrast_levels_ > 0 && seen) {
+    const double contrast = median_level(histogram_) - median_level(ground_histogram_);
+    sky_contrast_average_ = std::isnan(sky_contrast_average_)
+                                ? contrast
+                                : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
+    seen = sky_contrast_average_ >= sky_contrast_levels_;
+  }
+  expect_split_ = sky_contrast_levels_ <= 0 || seen;
+  return seen;
+}
+
+BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows, const CameraAttitude* attitude) noexcept {
   low_contrast_ = false;
+  if (horizon_ == Horizon::kAttitude && attitude != nullptr && !std::isnan(camera_.fx_px) &&
+      !std::isnan(camera_.fy_px)) {
+    // Not rolled and upright: the horizon is the row fy tan(pitch) above cy,
+    // and the frame is split there as a level camera's is at cy (exactly
+    // that row when the pitch is 0 too).
+    if (attitude->roll_rad == 0.0 && std::cos(attitude->pitch_rad) > 0.0) {
+      const double cy = std::isnan(camera_.cy_px) ? gray.height_px / 2.0 : camera_.cy_px;
+      return decide_split(gray, rows, row_below(cy - camera_.fy_px * std::tan(attitude->pitch_rad), gray.height_px));
+    }
+    return decide_tilted(gray, rows, horizon_line(gray.width_px, gray.height_px, *attitude));
+  }
+  return decide_split(gray, rows, split_row_px(gray.height_px));
+}
+
+BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& rows, int split) noexcept {
   BinarizeDecision d;
   // The decision's first band: the whole frame, or the sky band.
   const auto first_band = [&d](const BinarizeDecision::Band& b) {
@@ -191,7 +389,6 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
     d.fill = b.fill;
     d.dark = b.dark;
   };
-  const int split = split_row_px(gray.height_px);
   if (split == BinarizeDecision::kNoSplit) {
     compute_histogram(gray, histogram_);
     first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
@@ -212,7 +409,9 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
       rows.lo.resize(height);
       rows.hi.resize(height);
     }
-    row_median_bounds(ground, split, rows, ground_histogram_);
+    rows.line_of_column.clear();  // the lines are the rows
+    row_median_bounds(ground, split, rows, ground_histogram_,
+                      [w = gray.width_px](int) { return HorizonLine::Span{0, w}; });
   };
   const bool rows_first = row_median && expect_split_;
   if (rows_first) {
@@ -220,16 +419,7 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   } else {
     compute_histogram(ground, ground_histogram_);
   }
-  bool sky_seen = sky.height_px > 0 && ground.height_px > 0;
-  if (sky_contrast_levels_ > 0 && sky_seen) {
-    const double contrast = median_level(histogram_) - median_level(ground_histogram_);
-    sky_contrast_average_ = std::isnan(sky_contrast_average_)
-                                ? contrast
-                                : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
-    sky_seen = sky_contrast_average_ >= sky_contrast_levels_;
-  }
-  expect_split_ = sky_contrast_levels_ <= 0 || sky_seen;
-  if (sky_contrast_levels_ > 0 && !sky_seen) {
+  if (!sky_seen(sky.height_px > 0 && ground.height_px > 0) && sky_contrast_levels_ > 0) {
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
     for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
@@ -249,18 +439,81 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   return d;
 }
 
+
+BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds& rows,
+                                          const HorizonLine& line) noexcept {
+  BinarizeDecision d;
+  const int w = gray.width_px;
+  Counts sky_counts;
+  std::uint64_t sky_px = 0;
+  std::uint64_t ground_px = 0;
+  for (int y = 0; y < gray.height_px; ++y) {
+    const HorizonLine::Span span = line.sky_span(y, w);
+    sky_counts.add(gray.row(y) + span.begin, span.end - span.begin);
+    sky_px += static_cast<std::uint64_t>(span.end - span.begin);
+    ground_px += static_cast<std::uint64_t>(w - (span.end - span.begin));
+  }
+  sky_counts.drain_into(histogram_);
+  // The row medians read the ground anyway and give its histogram; made
+  // whatever the sky test says (this path has no previous frame to guess from).
+  const bool row_median = ground_threshold_ == GroundThreshold::kRowMedian && ground_px > 0;
+  if (row_median) {
+    const auto height = static_cast<std::size_t>(gray.height_px);
+    if (rows.lo.size() < height) {
+      rows.lo.resize(height);
+      rows.hi.resize(height);
+    }
+    if (w <= 65535) {
+      line_median_bounds(gray, line, rows, ground_histogram_);
+    } else {  // too wide for a line's 16-bit counts: row by row
+      rows.line_of_column.clear();
+      row_median_bounds(gray, 0, rows, ground_histogram_,
+                        [&line, w](int y) { return ground_of(line.sky_span(y, w), w); });
+    }
+  } else {
+    Counts ground_counts;
+    for (int y = 0; y < gray.height_px; ++y) {
+      const HorizonLine::Span g = ground_of(line.sky_span(y, w), w);
+      ground_counts.add(gray.row(y) + g.begin, g.end - g.begin);
+    }
+    ground_counts.drain_into(ground_histogram_);
+  }
+  const auto first_band = [&d](const BinarizeDecision::Band& b) {
+    d.threshold = b.threshold;
+    d.fill = b.fill;
+    d.dark = b.dark;
+  };
+  if (!sky_seen(sky_px > 0 && ground_px > 0) && sky_contrast_levels_ > 0) {
+    for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
+    first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
+    return d;
+  }
+  first_band(decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
+  d.split_row_px = BinarizeDecision::kTilted;
+  d.horizon = line;
+  d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
+  if (row_median) {
+    d.ground.fill = BinarizeDecision::Fill::kRows;
+    d.ground.dark = false;
+    d.rows = &rows;
+  }
+  for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
+  return d;
+}
+
 namespace {
-// band: rows y_begin.. of the frame.
+// band: rows y_begin.. and columns x_begin.. of the frame.
 void write_band(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int y_begin,
-                std::uint8_t* dst, std::size_t dst_stride) noexcept {
+                int x_begin, std::uint8_t* dst, std::size_t dst_stride) noexcept {
   if (gray.height_px <= 0) return;
   if (band.fill == BinarizeDecision::Fill::kRows) {
     for (int y = 0; y < gray.height_px; ++y) {
-      const std::uint8_t lo = rows->lo[static_cast<std::size_t>(y_begin + y)];
-      const std::uint8_t hi = rows->hi[static_cast<std::size_t>(y_begin + y)];
       const std::uint8_t* p = gray.row(y);
       std::uint8_t* out = dst + static_cast<std::size_t>(y) * dst_stride;
-      for (int x = 0; x < gray.width_px; ++x) out[x] = (p[x] < lo || p[x] > hi) ? 0xFF : 0x00;
+      for (int x = 0; x < gray.width_px; ++x) {
+        const auto line = static_cast<std::size_t>(rows->line(x_begin + x, y_begin + y));
+        out[x] = (p[x] < rows->lo[line] || p[x] > rows->hi[line]) ? 0xFF : 0x00;
+      }
     }
     return;
   }
@@ -277,15 +530,35 @@ void write_band(const core::GrayView& gray, const BinarizeDecision::Band& band, 
 }  // namespace
 
 int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept {
-  const BinarizeDecision d = decide(gray);
+  return process(gray, mask, nullptr);
+}
+
+int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask, const CameraAttitude* attitude) noexcept {
+  const BinarizeDecision d = decide(gray, own_rows_, attitude);
   mask.reshape(gray.width_px, gray.height_px);  // no allocation when reserved
   const auto stride = static_cast<std::size_t>(gray.width_px);
+  if (d.tilted()) {
+    // Row by row, each of its (at most two) pieces with its own band's rule.
+    for (int y = 0; y < gray.height_px; ++y) {
+      const HorizonLine::Span sky = d.horizon.sky_span(y, gray.width_px);
+      const HorizonLine::Span ground = ground_of(sky, gray.width_px);
+      std::uint8_t* out = mask.data() + static_cast<std::size_t>(y) * stride;
+      const auto piece = [&](HorizonLine::Span span, const BinarizeDecision::Band& band) {
+        if (span.end <= span.begin) return;
+        write_band(core::GrayView{gray.row(y) + span.begin, span.end - span.begin, 1, gray.stride_bytes}, band, d.rows,
+                   y, span.begin, out + span.begin, stride);
+      };
+      piece(sky, d.sky());
+      piece(ground, d.ground);
+    }
+    return d.threshold;
+  }
   const int split = std::min(d.split_row_px, gray.height_px);
-  write_band(core::GrayView{gray.data, gray.width_px, split, gray.stride_bytes}, d.sky(), d.rows, 0, mask.data(),
+  write_band(core::GrayView{gray.data, gray.width_px, split, gray.stride_bytes}, d.sky(), d.rows, 0, 0, mask.data(),
              stride);
   if (split < gray.height_px) {
     write_band(core::GrayView{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes}, d.ground,
-               d.rows, split, mask.data() + static_cast<std::size_t>(split) * stride, stride);
+               d.rows, split, 0, mask.data() + static_cast<std::size_t>(split) * stride, stride);
   }
   return d.threshold;
 }

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <numbers>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
@@ -32,7 +33,7 @@ const std::string kSource = TGBOA_SOURCE_DIR;
 class AnalyzeCli : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::make_temp_dir("analyze"); }
-  void TearDown() override { std::filesystem::remove_all(dir_); }
+  void TearDown() override { if (!std::getenv("KEEP")) std::filesystem::remove_all(dir_); }
   std::string write_frame(const std::string& name, const std::vector<int>& blocked, bool colour = false) {
     const vision::RegionGrid grid(640, 480, 4, 4);
     cv::Mat f = testing::frame_with_objects_in(grid, blocked, 42);
@@ -220,6 +221,93 @@ TEST_F(AnalyzeCli, NaturalProfileOnStillNaturalFramesSplitsAtTheMiddleRow) {
                                 shell_quote(dir_ + "/natural0.png"));
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("above row 240; ground each row against its median"), std::string::npos) << text.out;
+}
+
+// A body-fixed camera's still frame, rolled and pitched: with --attitude the
+// natural profile's vision (horizon: attitude) splits it along the horizon
+// of that attitude, as the in-process chain does, and blocks fewer regions
+// wrongly than the same profile splitting it at the middle row.
+TEST_F(AnalyzeCli, AttitudePlacesTheHorizonOfABodyCamerasStill) {
+  // The natural profile with horizon: attitude, each still's sky test its own
+  // (the in-process analyzers below each see one frame).
+  const std::string natural_yaml = kSource + "/pipelines/natural.yaml";
+  std::string text;
+  {
+    std::ifstream in(natural_yaml);
+    text.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  for (const auto& [from, to] : {std::pair<std::string, std::string>{"horizon: level", "horizon: attitude"},
+                                 {"sky_contrast_frames: 90", "sky_contrast_frames: 1"}}) {
+    const std::size_t at = text.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    text.replace(at, from.size(), to);
+  }
+  const std::string yaml = dir_ + "/attitude.yaml";
+  std::ofstream(yaml) << text;
+  Profile natural = load_profile(yaml);
+  ASSERT_EQ(natural.vision.horizon, vision::Horizon::kAttitude);
+  natural.render.camera_mount = world::CameraMount::kBody;
+  const world::World w = world::generate_world(natural.world, 5001);
+  const vision::RegionGrid grid(640, 480, natural.vision.grid_rows, natural.vision.grid_cols);
+  const double roll_deg = 14.0;
+  const double pitch_deg = 9.0;
+  const vision::CameraAttitude att{roll_deg * std::numbers::pi / 180.0, pitch_deg * std::numbers::pi / 180.0};
+  int wrong_attitude = 0;
+  int wrong_level = 0;
+  int tilted = 0;  // frames split along the horizon (the others had no daylight sky over the ground)
+  for (int k = 0; k < 3; ++k) {
+    world::WorldCamera camera(natural.camera, 640, 480, natural.render, 9);
+    world::CameraPose pose;
+    pose.p_world_m = w.start_m + (k / 4.0) * (w.goal_m - w.start_m);
+    pose.euler_rad = {att.roll_rad, att.pitch_rad,
+                      std::atan2(w.goal_m.y() - w.start_m.y(), w.goal_m.x() - w.start_m.x())};
+    cv::Mat gray;
+    camera.render(w, pose, 0, gray);
+    const std::string img = dir_ + "/body" + std::to_string(k) + ".png";
+    ASSERT_TRUE(cv::imwrite(img, gray));
+    vision::ComponentLabeller labeller(640, 480);
+    vision::RegionCorrelator correlator(natural.vision);
+    correlator.reserve(640, 480);
+    vision::Occupancy truth;
+    correlator.process(labeller.process(vision::gray_view_of(camera.truth_mask())), grid, truth);
+
+    const std::string base = shell_quote(kCli) + " analyze --json --config " + shell_quote(yaml) + " ";
+    const auto with = run_command(base + "--attitude 14,9 " + shell_quote(img));
+    ASSERT_EQ(with.exit_code, 0) << with.err;
+    const auto without = run_command(base + shell_quote(img));
+    ASSERT_EQ(without.exit_code, 0) << without.err;
+    const auto j = json_lines(with.out).at(0);
+    const auto jl = json_lines(without.out).at(0);
+    plan::FrameAnalyzer in_process(natural.vision, natural.camera, natural.plan);
+    const plan::FrameAnalysis& a = in_process.analyze(vision::gray_view_of(gray), 0, -1, &att);
+    tilted += a.decision.tilted() ? 1 : 0;
+    for (int i = 0; i < grid.region_count(); ++i) {
+      const bool free = j["regions"][static_cast<std::size_t>(i)]["free"].get<bool>();
+      const bool level_free = jl["regions"][static_cast<std::size_t>(i)]["free"].get<bool>();
+      EXPECT_EQ(free, a.occupancy.is_free(i)) << "frame " << k << " region " << i;
+      wrong_attitude += (!free && truth.is_free(i)) ? 1 : 0;
+      wrong_level += (!level_free && truth.is_free(i)) ? 1 : 0;
+    }
+  }
+  EXPECT_GE(tilted, 2);
+  EXPECT_LT(wrong_attitude, wrong_level);
+  std::printf("3 body-camera stills (roll %.0f, pitch %.0f deg): false blocks %d with the attitude, %d level\n",
+              roll_deg, pitch_deg, wrong_attitude, wrong_level);
+  const auto human = run_command(shell_quote(kCli) + " analyze --config " + shell_quote(yaml) + " --attitude 14,9 " +
+                                 shell_quote(dir_ + "/body0.png"));
+  ASSERT_EQ(human.exit_code, 0) << human.err;
+  EXPECT_NE(human.out.find("above the horizon from row"), std::string::npos) << human.out;
+  // Bad attitudes, and one the profile would not use.
+  const std::string img = shell_quote(dir_ + "/body0.png");
+  const std::string config = " --config " + shell_quote(yaml) + " ";
+  expect_usage_error("analyze" + config + "--attitude 14 " + img, "needs two numbers");
+  expect_usage_error("analyze" + config + "--attitude 1,2,3 " + img, "needs two numbers");
+  expect_usage_error("analyze" + config + "--attitude 14,x " + img, "'x' is not a number");
+  expect_usage_error("analyze" + config + "--attitude 14,9deg " + img, "is not a number");
+  expect_usage_error("analyze" + config + "--attitude nan,0 " + img, "is not a number");
+  expect_usage_error("analyze" + config + "--attitude 200,0 " + img, "beyond +-180 degrees");
+  expect_usage_error("analyze --config " + shell_quote(natural_yaml) + " --attitude 14,9 " + img,
+                     "vision.horizon is not attitude");
 }
 
 }  // namespace

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <filesystem>
 
 #include "support/pipeline_config.hpp"
@@ -19,8 +21,14 @@ namespace {
 
 class CountingSource final : public FrameSource {
  public:
-  CountingSource(std::vector<cv::Mat> frames, std::uint64_t warmup, std::uint64_t measured, bool live)
-      : inner_(std::move(frames), warmup + measured + 90, 90.0, live), warmup_(warmup), measured_(measured) {}
+  // with_attitude: each frame comes with a camera attitude that rolls and
+  // pitches from frame to frame, as a body-fixed camera's.
+  CountingSource(std::vector<cv::Mat> frames, std::uint64_t warmup, std::uint64_t measured, bool live,
+                 bool with_attitude = false)
+      : inner_(std::move(frames), warmup + measured + 90, 90.0, live),
+        warmup_(warmup),
+        measured_(measured),
+        with_attitude_(with_attitude) {}
 
   SourceEnd run(FrameSink& sink) override {
     struct Tap final : FrameSink {
@@ -30,8 +38,13 @@ class CountingSource final : public FrameSource {
       bool on_frame(const SourceFrame& f) noexcept override {
         if (n == self->warmup_) self->start_ = bench::allocation_count();
         if (n == self->warmup_ + self->measured_) self->end_ = bench::allocation_count();
-        ++n;
-        return next->on_frame(f);
+        const auto k = static_cast<double>(n++);
+        if (!self->with_attitude_) return next->on_frame(f);
+        SourceFrame g = f;
+        g.has_camera_attitude = true;
+        g.camera_roll_rad = 0.35 * std::sin(0.05 * k);
+        g.camera_pitch_rad = 0.12 * std::cos(0.07 * k);
+        return next->on_frame(g);
       }
     } tap;
     tap.self = this;
@@ -48,6 +61,7 @@ class CountingSource final : public FrameSource {
  private:
   MemoryFrameSource inner_;
   std::uint64_t warmup_, measured_;
+  bool with_attitude_;
   std::uint64_t start_ = 0, end_ = 0;
 };
 
@@ -64,7 +78,10 @@ constexpr bool kUnderTsan = true;
 constexpr bool kUnderTsan = false;
 #endif
 
-void expect_no_allocations(bool live, bool natural_vision = false) {
+enum class Vision { kPaper, kNatural, kNaturalBodyCamera };
+
+void expect_no_allocations(bool live, Vision vision = Vision::kPaper) {
+  const bool natural_vision = vision != Vision::kPaper;
   const std::string dir = testing::make_temp_dir("alloc");
   PipelineConfig c = testing::pipeline_test_config(dir, /*lock_step=*/!live);
   if (natural_vision) {
@@ -77,7 +94,9 @@ void expect_no_allocations(bool live, bool natural_vision = false) {
     c.vision.sky_contrast_frames = 90;
     c.vision.min_object_area_px = 64;
   }
-  CountingSource source(frames(), 200, 600, live);
+  // A body-fixed camera's horizon: tilted, its ground along lines parallel to it.
+  if (vision == Vision::kNaturalBodyCamera) c.vision.horizon = vision::Horizon::kAttitude;
+  CountingSource source(frames(), 200, 600, live, vision == Vision::kNaturalBodyCamera);
   const RunResult r = run_pipeline(c, source);
   std::filesystem::remove_all(dir);
   // Live, a frame that finds no free slot is dropped by design; under TSan
@@ -92,7 +111,12 @@ void expect_no_allocations(bool live, bool natural_vision = false) {
 
 TEST(PipelineAllocations, NoneInSteadyStateLive) { expect_no_allocations(true); }
 TEST(PipelineAllocations, NoneInSteadyStateLockStep) { expect_no_allocations(false); }
-TEST(PipelineAllocations, NoneInSteadyStateWithTheNaturalProfilesVision) { expect_no_allocations(false, true); }
+TEST(PipelineAllocations, NoneInSteadyStateWithTheNaturalProfilesVision) {
+  expect_no_allocations(false, Vision::kNatural);
+}
+TEST(PipelineAllocations, NoneInSteadyStateWithABodyFixedCamerasHorizon) {
+  expect_no_allocations(false, Vision::kNaturalBodyCamera);
+}
 
 // Positive control: the same counting window sees an allocation made on a
 // pipeline thread. Buffers are reserved for 320x240 and a 640x480 frame

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <thread>
 
 #include "support/pipeline_config.hpp"
@@ -16,7 +17,9 @@
 #include "support/synthetic_frames.hpp"
 #include "tgboa/pipeline/frame_observer.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
+#include "tgboa/core/clock.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/plan/camera_model.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 
@@ -222,6 +225,94 @@ TEST_F(PipelineTest, LockStepReplayLowersItsStagesBelowTheDecoderAndLiveDoesNot)
     EXPECT_FALSE(r.error.has_value());
     EXPECT_EQ(observer.nice_, lock_step ? before + 7 : before) << (lock_step ? "lock-step" : "live");
     EXPECT_EQ(::getpriority(PRIO_PROCESS, 0), before) << "the caller's own thread is left as it was";
+  }
+}
+
+// A replay source whose frames carry the camera's attitude, as a renderer's do.
+class AttitudeSource final : public FrameSource {
+ public:
+  AttitudeSource(std::vector<cv::Mat> frames, std::vector<vision::CameraAttitude> attitudes)
+      : frames_(std::move(frames)), attitudes_(std::move(attitudes)) {}
+  SourceEnd run(FrameSink& sink) override {
+    for (std::size_t k = 0; k < frames_.size(); ++k) {
+      SourceFrame f;
+      f.y = vision::gray_view_of(frames_[k]);
+      f.pts_ns = static_cast<std::int64_t>(k) * 11'111'111;
+      f.arrival_ns = core::monotonic_ns();
+      f.has_camera_attitude = true;
+      f.camera_roll_rad = attitudes_[k].roll_rad;
+      f.camera_pitch_rad = attitudes_[k].pitch_rad;
+      if (!sink.on_frame(f)) return {true, false, "stopped"};
+    }
+    return {true, true, "end of stream"};
+  }
+  void stop() noexcept override {}
+  [[nodiscard]] bool live() const noexcept override { return false; }
+  [[nodiscard]] SourceStats stats() const noexcept override { return {}; }
+  [[nodiscard]] std::string describe() const override { return "frames with attitudes"; }
+
+ private:
+  std::vector<cv::Mat> frames_;
+  std::vector<vision::CameraAttitude> attitudes_;
+};
+
+// A rolled and pitched camera's frames: the binarize stage splits each along
+// the horizon of the attitude the source gave with it, as FrameAnalyzer does
+// with that attitude, and not as it does for a level camera.
+TEST_F(PipelineTest, TheHorizonFollowsEachFramesCameraAttitude) {
+  PipelineConfig c = test_config(dir_, true);
+  c.vision.horizon = vision::Horizon::kAttitude;
+  c.vision.sky_polarity = vision::Polarity::kDark;
+  c.vision.ground_polarity = vision::Polarity::kDark;
+  c.vision.min_contrast_levels = 30;
+  std::vector<cv::Mat> frames;
+  std::vector<vision::CameraAttitude> attitudes;
+  const vision::Binarizer geometry(c.vision, plan::horizon_camera(c.camera));
+  cv::RNG rng(11);
+  for (int k = 0; k < 24; ++k) {
+    const vision::CameraAttitude a{rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2)};
+    const vision::HorizonLine line = geometry.horizon_line(640, 480, a);
+    // A bright sky over a mid-grey ground, each with a little noise, and a
+    // dark obstacle somewhere.
+    cv::Mat g(480, 640, CV_8UC1);
+    rng.fill(g, cv::RNG::UNIFORM, 105, 125);
+    for (int y = 0; y < 480; ++y) {
+      const vision::HorizonLine::Span sky = line.sky_span(y, 640);
+      for (int x = sky.begin; x < sky.end; ++x) {
+        g.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(rng.uniform(200, 220));
+      }
+    }
+    cv::rectangle(g, cv::Rect(rng.uniform(0, 560), rng.uniform(0, 360), 80, 120), cv::Scalar(30), cv::FILLED);
+    frames.push_back(g);
+    attitudes.push_back(a);
+  }
+  plan::FrameAnalyzer tilted(c.vision, c.camera, c.plan);
+  plan::FrameAnalyzer level(c.vision, c.camera, c.plan);
+  std::vector<std::vector<int>> expected;
+  int differs_from_level = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const plan::FrameAnalysis& a = tilted.analyze(vision::gray_view_of(frames[k]), 0, -1, &attitudes[k]);
+    std::vector<int> free;
+    for (int i = 0; i < a.occupancy.region_count; ++i) {
+      if (a.occupancy.is_free(i)) free.push_back(i + 1);
+    }
+    const plan::FrameAnalysis& l = level.analyze(vision::gray_view_of(frames[k]));
+    bool same = true;
+    for (int i = 0; i < l.occupancy.region_count; ++i) {
+      same = same && l.occupancy.is_free(i) == (std::find(free.begin(), free.end(), i + 1) != free.end());
+    }
+    differs_from_level += same ? 0 : 1;
+    expected.push_back(free);
+  }
+  ASSERT_GE(differs_from_level, 12) << "the frames do not tell a tilted horizon from a level one";
+  AttitudeSource source(frames, attitudes);
+  const RunResult r = run_pipeline(c, source);
+  ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+  const auto lines = read_jsonl(dir_ + "/frames.jsonl");
+  ASSERT_EQ(lines.size(), frames.size());
+  for (const auto& j : lines) {
+    const auto seq = j["seq"].get<std::size_t>();
+    EXPECT_EQ(j["free"].get<std::vector<int>>(), expected[seq]) << "frame " << seq;
   }
 }
 

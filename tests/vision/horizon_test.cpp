@@ -1,5 +1,6 @@
-// The horizon split (VisionParams::horizon = level) and per-frame polarity
-// (kMinority) against OpenCV: each band of the frame thresholded on its own
+// The horizon split (VisionParams::horizon = level, and = attitude for a
+// tilted camera, whose sky is found here from the rotation itself) and
+// per-frame polarity (kMinority) against OpenCV: each band of the frame thresholded on its own
 // by cv::threshold(THRESH_OTSU), the polarity and the contrast floor decided
 // from OpenCV's own class statistics, the labelling checked against
 // connectedComponentsWithStats of that mask. The fused path (decide, then
@@ -7,8 +8,11 @@
 
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <numbers>
 #include <vector>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -442,6 +446,280 @@ TEST(Horizon, PolarityChosenPerFrameIsTheSmallerClass) {
   const cv::Mat flat(50, 50, CV_8UC1, cv::Scalar(200));
   EXPECT_EQ(cv::countNonZero(our_mask(flat, p, std::nan(""))), 0);
   expect_same(flat, p, std::nan(""), "flat minority");
+}
+
+
+// --- A body-fixed camera: the horizon from the attitude ---
+
+// Whether pixel (x, y) of a w x h frame shows the sky for a camera fixed to
+// the body at this roll and pitch: its ray turned into the world by the
+// rotation itself (Eigen), pointing up.
+bool sky_pixel(int x, int y, int w, int h, const HorizonCamera& cam, const CameraAttitude& a) {
+  const Eigen::Vector3d ray(1.0, -(x + 0.5 - w / 2.0) / cam.fx_px, -(y + 0.5 - h / 2.0) / cam.fy_px);
+  const Eigen::Matrix3d r = (Eigen::AngleAxisd(a.pitch_rad, Eigen::Vector3d::UnitY()) *
+                             Eigen::AngleAxisd(a.roll_rad, Eigen::Vector3d::UnitX()))
+                                .toRotationMatrix();
+  return (r * ray).z() > 0.0;
+}
+
+cv::Mat sky_mask(int w, int h, const HorizonCamera& cam, const CameraAttitude& a) {
+  cv::Mat m(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) m.at<std::uint8_t>(y, x) = sky_pixel(x, y, w, h, cam, a) ? 255 : 0;
+  }
+  return m;
+}
+
+// A tilted camera's view: natural_like's sky where `sky` is set, its ground
+// texture elsewhere, then obstacles of both polarities and noise.
+cv::Mat natural_tilted(const cv::Mat& sky, std::uint64_t seed) {
+  const int w = sky.cols;
+  const int h = sky.rows;
+  cv::RNG rng(seed);
+  cv::Mat g(h, w, CV_8UC1);
+  for (int y = 0; y < h; ++y) g.row(y).setTo(cv::Scalar(150 + 65.0 * y / (h - 1)));
+  for (int c = 0; c < 4; ++c) {
+    cv::ellipse(g, cv::Point(rng.uniform(0, w), rng.uniform(0, h)), cv::Size(rng.uniform(20, 90), rng.uniform(5, 15)),
+                0, 0, 360, cv::Scalar(235), cv::FILLED);
+  }
+  cv::Mat ground(h, w, CV_8UC1);
+  rng.fill(ground, cv::RNG::UNIFORM, 70, 170);
+  cv::GaussianBlur(ground, ground, cv::Size(0, 0), 3.0);
+  ground.copyTo(g, sky == 0);
+  for (const int level : {rng.uniform(30, 80), rng.uniform(200, 250), rng.uniform(40, 70)}) {
+    const int bw = rng.uniform(w / 20, w / 5);
+    const int bh = rng.uniform(h / 10, h / 2);
+    cv::rectangle(g, cv::Rect(rng.uniform(0, w - bw), rng.uniform(0, h - bh), bw, bh), cv::Scalar(level), cv::FILLED);
+  }
+  cv::Mat noise(g.size(), CV_16SC1);
+  rng.fill(noise, cv::RNG::NORMAL, 0, 3);
+  cv::Mat g16;
+  g.convertTo(g16, CV_16SC1);
+  cv::add(g16, noise, g16);
+  g16.convertTo(g, CV_8UC1);
+  return g;
+}
+
+// The pixels of gray under mask, in raster order, as one row.
+cv::Mat gather(const cv::Mat& gray, const cv::Mat& mask) {
+  std::vector<std::uint8_t> v;
+  for (int y = 0; y < gray.rows; ++y) {
+    for (int x = 0; x < gray.cols; ++x) {
+      if (mask.at<std::uint8_t>(y, x) != 0) v.push_back(gray.at<std::uint8_t>(y, x));
+    }
+  }
+  return cv::Mat(1, static_cast<int>(v.size()), CV_8UC1, v.data()).clone();
+}
+
+// gather()'s inverse: values back to the pixels under mask.
+void scatter(const cv::Mat& values, const cv::Mat& mask, cv::Mat& out) {
+  int i = 0;
+  for (int y = 0; y < mask.rows; ++y) {
+    for (int x = 0; x < mask.cols; ++x) {
+      if (mask.at<std::uint8_t>(y, x) != 0) out.at<std::uint8_t>(y, x) = values.at<std::uint8_t>(0, i++);
+    }
+  }
+}
+
+// opencv_mask() with the bands on either side of the tilted horizon: each
+// band's pixels gathered and split by OpenCV alone, and for the row medians
+// the ground's lines parallel to the horizon each gathered: pixel (x, y) is
+// on line y - round(s (x + 0.5 - W/2)), s the horizon's slope in the image,
+// -(fy/fx) tan(roll), limited to +-1 (RowBounds).
+cv::Mat opencv_tilted_mask(const cv::Mat& gray, const VisionParams& p, const HorizonCamera& cam,
+                           const CameraAttitude& a) {
+  const cv::Mat sky = sky_mask(gray.cols, gray.rows, cam, a);
+  const cv::Mat ground = sky == 0;
+  const int sky_n = cv::countNonZero(sky);
+  const int ground_n = cv::countNonZero(ground);
+  if (p.sky_contrast_levels > 0 &&
+      (sky_n == 0 || ground_n == 0 ||
+       band_median(gather(gray, sky)) - band_median(gather(gray, ground)) < p.sky_contrast_levels)) {
+    return opencv_band(gray, p.polarity, p.min_contrast_levels, p.uniform_object_level);
+  }
+  cv::Mat mask(gray.size(), CV_8UC1, cv::Scalar(0));
+  if (sky_n > 0) {
+    const int sky_floor = p.sky_min_contrast_levels < 0 ? p.min_contrast_levels : p.sky_min_contrast_levels;
+    scatter(opencv_band(gather(gray, sky), p.sky_polarity, sky_floor, p.uniform_object_level), sky, mask);
+  }
+  if (ground_n == 0) return mask;
+  if (p.ground_threshold == GroundThreshold::kRowMedian) {
+    const double slope = std::clamp(-(cam.fy_px / cam.fx_px) * std::tan(a.roll_rad), -1.0, 1.0);
+    std::map<long, std::vector<cv::Point>> lines;
+    for (int y = 0; y < gray.rows; ++y) {
+      for (int x = 0; x < gray.cols; ++x) {
+        if (ground.at<std::uint8_t>(y, x) != 0) lines[y - std::lround(slope * (x + 0.5 - gray.cols / 2.0))].emplace_back(x, y);
+      }
+    }
+    for (const auto& [key, pixels] : lines) {
+      cv::Mat values(1, static_cast<int>(pixels.size()), CV_8UC1);
+      for (std::size_t i = 0; i < pixels.size(); ++i) values.at<std::uint8_t>(0, static_cast<int>(i)) = gray.at<std::uint8_t>(pixels[i]);
+      const cv::Mat object = opencv_rows(values, p);
+      for (std::size_t i = 0; i < pixels.size(); ++i) mask.at<std::uint8_t>(pixels[i]) = object.at<std::uint8_t>(0, static_cast<int>(i));
+    }
+  } else {
+    scatter(opencv_band(gather(gray, ground), p.ground_polarity, p.min_contrast_levels, p.uniform_object_level),
+            ground, mask);
+  }
+  return mask;
+}
+
+void expect_tilted_same(const cv::Mat& gray, const VisionParams& p, const HorizonCamera& cam, const CameraAttitude& a,
+                        const std::string& what) {
+  const cv::Mat expected = opencv_tilted_mask(gray, p, cam, a);
+  Binarizer b(p, cam);
+  core::ImageBuffer mask(gray.cols, gray.rows);
+  b.process(gray_view_of(gray), mask, &a);
+  const cv::Mat got(gray.rows, gray.cols, CV_8UC1, mask.data());
+  ASSERT_EQ(cv::countNonZero(expected != got), 0) << what;
+  Binarizer fused(p, cam);
+  RowBounds rows;
+  const BinarizeDecision d = fused.decide(gray_view_of(gray), rows, &a);
+  ComponentLabeller labeller(gray.cols, gray.rows);
+  testing::expect_set_same_as_opencv(expected, labeller.process(gray_view_of(gray), d), what);
+}
+
+VisionParams attitude_params() {
+  VisionParams p = level_params();
+  p.horizon = Horizon::kAttitude;
+  return p;
+}
+
+CameraAttitude degrees(double roll_deg, double pitch_deg) {
+  return {roll_deg * std::numbers::pi / 180.0, pitch_deg * std::numbers::pi / 180.0};
+}
+
+TEST(Horizon, ATiltedHorizonSplitsAsOpenCvSplitsEachSideOfIt) {
+  // Rolled both ways, pitched up and down; a vertical horizon (roll 90), one
+  // above the frame (nose 45 down: all ground), upside down (the sky at the
+  // bottom), and a pitch alone (a row, split as a level camera's).
+  const std::vector<CameraAttitude> attitudes = {
+      degrees(5, 0),   degrees(-12, 4), degrees(25, -10), degrees(-40, 15), degrees(70, 0), degrees(90, 5),
+      degrees(0, 12),  degrees(3, -25), degrees(0, 45),   degrees(-60, -30), degrees(180, 0), degrees(150, 10)};
+  std::vector<VisionParams> variants(4, attitude_params());
+  variants[1].ground_threshold = GroundThreshold::kRowMedian;
+  variants[2].min_contrast_levels = 30;
+  variants[2].sky_min_contrast_levels = 50;
+  variants[2].ground_polarity = Polarity::kDark;
+  variants[3].ground_threshold = GroundThreshold::kRowMedian;
+  variants[3].sky_contrast_levels = 30;
+  variants[3].min_contrast_levels = 20;
+  const HorizonCamera cam{.fx_px = 500.0, .fy_px = 489.8};
+  int tilted = 0;
+  int split_rows = 0;
+  for (std::size_t i = 0; i < attitudes.size(); ++i) {
+    const CameraAttitude& a = attitudes[i];
+    const cv::Mat sky = sky_mask(320, 240, cam, a);
+    for (std::uint64_t seed = 1; seed <= 2; ++seed) {
+      const cv::Mat g = natural_tilted(sky, 100 * i + seed);
+      for (std::size_t v = 0; v < variants.size(); ++v) {
+        expect_tilted_same(g, variants[v], cam, a,
+                           "attitude " + std::to_string(i) + " seed " + std::to_string(seed) + " variant " +
+                               std::to_string(v));
+        if (HasFatalFailure()) return;
+        Binarizer b(variants[v], cam);
+        RowBounds rows;
+        const BinarizeDecision d = b.decide(gray_view_of(g), rows, &a);
+        tilted += d.tilted() ? 1 : 0;
+        split_rows += d.split_row_px >= 0 && d.split_row_px != BinarizeDecision::kNoSplit ? 1 : 0;
+      }
+    }
+  }
+  // The rolled attitudes went the tilted way, the pitch alone a row's.
+  EXPECT_GE(tilted, 60);
+  EXPECT_GE(split_rows, 2);
+  // The same at full size with the camera model's defaults, row medians on.
+  const HorizonCamera full{.fx_px = 1000.0, .fy_px = 979.59};
+  for (const CameraAttitude& a : {degrees(8, 6), degrees(-17, -3)}) {
+    expect_tilted_same(natural_tilted(sky_mask(640, 480, full, a), 7), variants[3], full, a, "640x480");
+  }
+}
+
+TEST(Horizon, AttitudeWithoutRollOrPitchOrWithoutAnyIsTheLevelSplit) {
+  VisionParams level = level_params();
+  level.ground_threshold = GroundThreshold::kRowMedian;
+  VisionParams attitude = level;
+  attitude.horizon = Horizon::kAttitude;
+  const HorizonCamera cam{.fx_px = 1000.0, .fy_px = 979.59};
+  const CameraAttitude zero{};
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const cv::Mat g = natural_like(640, 480, 240, seed);
+    Binarizer a(level, cam);
+    Binarizer b(attitude, cam);
+    Binarizer c(attitude, cam);
+    RowBounds ra, rb, rc;
+    const BinarizeDecision da = a.decide(gray_view_of(g), ra, nullptr);
+    const BinarizeDecision db = b.decide(gray_view_of(g), rb, &zero);
+    const BinarizeDecision dc = c.decide(gray_view_of(g), rc, nullptr);
+    for (const BinarizeDecision* d : {&db, &dc}) {
+      EXPECT_EQ(d->split_row_px, 240);
+      EXPECT_EQ(d->threshold, da.threshold);
+      EXPECT_EQ(d->ground.fill, da.ground.fill);
+    }
+    EXPECT_TRUE(rb.lo == ra.lo && rb.hi == ra.hi && rc.lo == ra.lo && rc.hi == ra.hi);
+  }
+  // Focal lengths unknown: the horizon stays at cy whatever the attitude.
+  Binarizer unknown(attitude, HorizonCamera{});
+  RowBounds rows;
+  const CameraAttitude tilted = degrees(20, 10);
+  EXPECT_EQ(unknown.decide(gray_view_of(natural_like(640, 480, 240, 1)), rows, &tilted).split_row_px, 240);
+  // A pitch alone moves the row by fy tan(pitch): 10 degrees nose down is
+  // 172.7 px up.
+  Binarizer pitched(attitude, cam);
+  const CameraAttitude nose_down = degrees(0, 10);
+  EXPECT_EQ(pitched.decide(gray_view_of(natural_like(640, 480, 67, 1)), rows, &nose_down).split_row_px, 67);
+}
+
+TEST(Horizon, SkySpanIsExactlyThePixelsTheLinePutsInTheSky) {
+  const HorizonCamera cam{.fx_px = 1000.0, .fy_px = 979.59};
+  const Binarizer b(attitude_params(), cam);
+  cv::RNG rng(3);
+  for (int i = 0; i < 200; ++i) {
+    // Every roll, including nearly flat and nearly vertical lines.
+    const CameraAttitude a{rng.uniform(-std::numbers::pi, std::numbers::pi) * (i % 4 == 0 ? 1e-4 : 1.0),
+                           rng.uniform(-0.6, 0.6)};
+    const int w = rng.uniform(1, 700);
+    const int h = rng.uniform(1, 500);
+    const HorizonLine line = b.horizon_line(w, h, a);
+    for (int y = 0; y < h; ++y) {
+      const HorizonLine::Span s = line.sky_span(y, w);
+      ASSERT_TRUE(s.begin == 0 || s.end == w || s.begin == s.end) << i << " row " << y;
+      for (int x = 0; x < w; ++x) {
+        ASSERT_EQ(line.sky(x, y), x >= s.begin && x < s.end) << i << " pixel " << x << "," << y;
+      }
+    }
+  }
+}
+
+TEST(Horizon, AnObstacleAcrossATiltedHorizonIsOneObject) {
+  // Sky 210 above a 20-degree horizon, ground 120 below it; a dark bar
+  // crossing it, and a one-pixel line along a row across it (whose two
+  // pieces must join into one run: no other row joins them).
+  const HorizonCamera cam{.fx_px = 500.0, .fy_px = 489.8};
+  const CameraAttitude a = degrees(20, 0);
+  const cv::Mat sky = sky_mask(320, 240, cam, a);
+  cv::Mat g(240, 320, CV_8UC1, cv::Scalar(120));
+  g.setTo(cv::Scalar(210), sky);
+  cv::rectangle(g, cv::Rect(250, 60, 20, 120), cv::Scalar(40), cv::FILLED);
+  g.row(130).colRange(20, 230).setTo(cv::Scalar(40));
+  const HorizonLine::Span row_sky = Binarizer(attitude_params(), cam).horizon_line(320, 240, a).sky_span(130, 320);
+  ASSERT_GT(row_sky.end, 20);  // the horizon crosses the line
+  ASSERT_LT(row_sky.end, 230);
+  VisionParams p = attitude_params();
+  p.ground_polarity = Polarity::kDark;
+  expect_tilted_same(g, p, cam, a, "bar and line");
+  Binarizer b(p, cam);
+  RowBounds rows;
+  const BinarizeDecision d = b.decide(gray_view_of(g), rows, &a);
+  ASSERT_TRUE(d.tilted());
+  ComponentLabeller labeller(g.cols, g.rows);
+  const ComponentSet s = labeller.process(gray_view_of(g), d);
+  ASSERT_EQ(s.objects.size(), 2u);
+  EXPECT_EQ(s.objects[0].area_px, 20 * 120);  // the bar, first in raster order
+  EXPECT_EQ(s.objects[1].area_px, 210);
+  int line_runs = 0;
+  for (const vision::Run& r : s.runs) line_runs += r.y == 130 && r.x_begin < 240 ? 1 : 0;
+  EXPECT_EQ(line_runs, 1);
 }
 
 }  // namespace

@@ -12,6 +12,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "tgboa/core/config_error.hpp"
+#include "tgboa/plan/camera_model.hpp"
+#include "tgboa/vision/otsu.hpp"
 #include "tgboa/world/world_camera.hpp"
 #include "tgboa/world/world_generator.hpp"
 
@@ -106,6 +108,35 @@ TEST(NaturalRender, GimbalStaysLevelWhileABodyMountedCameraPitchesAndRolls) {
   const cv::Mat r = render(body, World{}, at(0, 0, 1.5, 0.2, 0, 0));
   EXPECT_NEAR(row_mean(r, kH / 2 - 20, 0, 40), 220, 0.5);
   EXPECT_NEAR(row_mean(r, kH / 2 - 20, kW - 40, kW), 60, 0.5);
+}
+
+// The binarizer's horizon for a body-fixed camera (vision.horizon:
+// attitude) is where this renderer draws it: every pixel more than 1.5 px
+// from the line is sky (220) on its sky side and ground (60) on the other.
+TEST(NaturalRender, TheVisionsHorizonForABodyCameraIsWhereItIsDrawn) {
+  RenderParams body = horizon_params();
+  body.camera_mount = CameraMount::kBody;
+  const plan::CameraParams cam;
+  vision::VisionParams vp;
+  vp.horizon = vision::Horizon::kAttitude;
+  const vision::Binarizer binarizer(vp, plan::horizon_camera(cam));
+  const std::vector<std::pair<double, double>> attitudes = {{0.2, 0.1}, {-0.35, -0.15}, {0.6, 0.05}, {-0.05, 0.25}};
+  for (const auto& [roll, pitch] : attitudes) {
+    const cv::Mat img = render(body, World{}, at(0, 0, 1.5, roll, pitch, 0.7));
+    const vision::HorizonLine line = binarizer.horizon_line(kW, kH, vision::CameraAttitude{roll, pitch});
+    const double px_per_up = 1.0 / std::hypot(line.up_per_x, line.up_per_y);
+    int checked = 0;
+    for (int y = 0; y < kH; ++y) {
+      for (int x = 0; x < kW; ++x) {
+        const double up = line.up0 + line.up_per_x * (x + 0.5) + line.up_per_y * (y + 0.5);
+        if (std::abs(up) * px_per_up < 1.5) continue;
+        const int level = img.at<std::uint8_t>(y, x);
+        ASSERT_EQ(level, up > 0 ? 220 : 60) << "roll " << roll << " pitch " << pitch << " pixel " << x << "," << y;
+        ++checked;
+      }
+    }
+    EXPECT_GT(checked, kW * kH * 9 / 10);
+  }
 }
 
 TEST(NaturalRender, ShadingIsLambertFromTheSeededSunAndObstaclesKeepTheirAlbedo) {

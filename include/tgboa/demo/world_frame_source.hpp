@@ -50,6 +50,10 @@ class WorldView {
   // (SIGINT: *interrupt set); nothing is rendered then.
   bool observe(std::uint64_t k, const pipeline::VehicleSnapshot& v);
   [[nodiscard]] const cv::Mat& frame() const noexcept { return frame_; }
+  // The last frame's camera roll and pitch against level (rad): the body's
+  // with render.camera_mount: body, none with a gimbal.
+  [[nodiscard]] double camera_roll_rad() const noexcept { return camera_roll_rad_; }
+  [[nodiscard]] double camera_pitch_rad() const noexcept { return camera_pitch_rad_; }
   // The presentation time of frame k: k camera periods.
   [[nodiscard]] std::int64_t pts_ns(std::uint64_t k) const noexcept { return static_cast<std::int64_t>(k) * period_ns_; }
   [[nodiscard]] const FlightJudge& judge() const noexcept { return judge_; }
@@ -67,6 +71,9 @@ class WorldView {
   double video_max_s_;
   std::int64_t period_ns_;
   cv::Mat frame_;
+  bool body_mount_;
+  double camera_roll_rad_ = 0.0;
+  double camera_pitch_rad_ = 0.0;
   bool has_last_ = false;
   double last_t_s_ = 0.0;
   Eigen::Vector3d last_euler_rad_ = Eigen::Vector3d::Zero();

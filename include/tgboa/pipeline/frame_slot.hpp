@@ -32,6 +32,10 @@ struct FrameSlot {
   std::int64_t pts_ns = 0;
   bool has_capture_time = false;
   std::int64_t capture_unix_ns = 0;  // sender's capture time (RFC 6051), Unix epoch
+  // The camera's attitude at capture, with vision.horizon: attitude (the
+  // source's, else the vehicle's latest when the frame was ingested).
+  bool has_attitude = false;
+  vision::CameraAttitude attitude;
   FrameTimes t;
   core::ImageBuffer gray;
   core::ImageBuffer filtered;         // gray after vision.prefilter (unused without one)
@@ -46,7 +50,7 @@ struct FrameSlot {
   void reserve(int max_width_px, int max_height_px) {
     gray.reserve(max_width_px, max_height_px);
     filtered.reserve(max_width_px, max_height_px);
-    row_bounds.reserve(max_height_px);
+    row_bounds.reserve(max_width_px, max_height_px);
     // Typical frames have a few thousand runs; reserving the W*H/2 worst case
     // for every slot would cost hundreds of MB. A noisier frame grows its
     // slot once (counted) and the slot keeps the capacity.

@@ -17,6 +17,12 @@ struct SourceFrame {
   std::int64_t arrival_ns = 0;      // CLOCK_MONOTONIC when the frame left the decoder/appsink
   bool has_capture_time = false;
   std::int64_t capture_unix_ns = 0; // sender's capture time, when stamped
+  // The camera's roll and pitch at capture (vision.horizon: attitude), when
+  // the source knows them (a renderer does; a video stream does not, and
+  // the pipeline then takes the vehicle's latest attitude).
+  bool has_camera_attitude = false;
+  double camera_roll_rad = 0.0;
+  double camera_pitch_rad = 0.0;
 };
 
 // What run() ended with.

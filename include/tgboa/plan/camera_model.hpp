@@ -9,8 +9,14 @@
 #include <Eigen/Core>
 
 #include "tgboa/plan/plan_params.hpp"
+#include "tgboa/vision/otsu.hpp"
 
 namespace tgboa::plan {
+
+// The intrinsics the binarizer places the horizon with (vision::HorizonCamera).
+[[nodiscard]] inline vision::HorizonCamera horizon_camera(const CameraParams& p) noexcept {
+  return vision::HorizonCamera{.fx_px = p.fx_px, .fy_px = p.fy_px, .cx_px = p.cx_px, .cy_px = p.cy_px};
+}
 
 class CameraModel {
  public:

@@ -46,7 +46,10 @@ class FrameAnalyzer {
   void prepare(int width_px, int height_px);
 
   // forced_region_id > 0 is --select K; current_index feeds the hysteresis.
-  const FrameAnalysis& analyze(const core::GrayView& gray, int forced_region_id = 0, int current_index = -1);
+  // attitude: the camera's at capture, for vision.horizon = attitude (null:
+  // a level camera).
+  const FrameAnalysis& analyze(const core::GrayView& gray, int forced_region_id = 0, int current_index = -1,
+                               const vision::CameraAttitude* attitude = nullptr);
 
   [[nodiscard]] const FrameAnalysis& last() const noexcept { return result_; }
   [[nodiscard]] const vision::RegionGrid& grid() const noexcept { return *grid_; }
@@ -59,6 +62,7 @@ class FrameAnalyzer {
   PlanParams plan_params_;
   core::ImageBuffer filtered_;  // the frame after vision.prefilter
   vision::Binarizer binarizer_;
+  vision::RowBounds rows_;  // the decision's, while result_ holds it
   vision::ComponentLabeller labeller_;
   vision::RegionCorrelator correlator_;
   std::unique_ptr<vision::RegionGrid> grid_;

@@ -8,12 +8,14 @@
 //
 // Threading: the caller's thread.
 
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
 
 #include "tgboa/plan/plan_params.hpp"
 #include "tgboa/report/input_error.hpp"
+#include "tgboa/vision/otsu.hpp"
 #include "tgboa/vision/vision_params.hpp"
 
 namespace tgboa::report {
@@ -24,6 +26,9 @@ struct AnalyzeSettings {
   plan::CameraParams camera;
   plan::PlanParams plan;
   int select_id = 0;         // fly this region (1-based); 0: the selection policy decides
+  // The camera's roll and pitch for every image (vision.horizon: attitude);
+  // none: a level camera.
+  std::optional<vision::CameraAttitude> attitude;
   bool json = false;         // one JSON line per image instead of the text
   std::string overlay_path;  // PNG; empty: none; several images get -1, -2, ... suffixes
 };

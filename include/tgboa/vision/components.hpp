@@ -104,9 +104,14 @@ class ComponentLabeller {
   // Runs of image rows y_begin.. where p > t (dark: p <= t), appended to
   // those collected so far, grown as needed.
   void collect_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin) noexcept;
-  // Rows [y_begin, y_end) of gray as one band of a decision.
+  // Rows [y_begin, y_end) of gray as one band of a decision; gray's first
+  // column is the frame's column x_begin.
   void collect_band(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int y_begin,
-                    int y_end) noexcept;
+                    int y_end, int x_begin = 0) noexcept;
+  // Columns [x_begin, x_end) of row y as a piece of one band (a tilted
+  // horizon splits a row in two), appended to row y's runs so far.
+  void collect_piece(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int y,
+                     int x_begin, int x_end) noexcept;
   // Merges the collected runs and computes their statistics.
   ComponentSet finish() noexcept;
   std::int32_t find_root(std::int32_t i) noexcept;

@@ -42,26 +42,83 @@ struct ClassMeans {
 //
 // With a horizon (VisionParams::horizon = level) the fields above decide the
 // rows above split_row_px (the sky band) and `ground` the rows from it down;
-// without one split_row_px is kNoSplit and `ground` is unused. A ground band
-// thresholded row by row (GroundThreshold::kRowMedian) has fill kRows: row y
-// is object outside [rows->lo[y], rows->hi[y]], and `rows` points at the
-// bounds decide() wrote, which the decision's user must keep alive with it.
+// without one split_row_px is kNoSplit and `ground` is unused. With horizon =
+// attitude and a rolled camera, split_row_px is kTilted and the bands are
+// the pixels on either side of `horizon` (HorizonLine::sky). A ground band
+// thresholded row by row (GroundThreshold::kRowMedian) has fill kRows: the
+// ground pixels of row y are object outside [rows->lo[y], rows->hi[y]], and
+// `rows` points at the bounds decide() wrote, which the decision's user must
+// keep alive with it.
 
-// Per-row background intervals, indexed by the frame's row (only the rows of
-// a kRows band are written). Reserve for the tallest frame to keep decide()
+// The background intervals of a kRows band, one per ground line. The lines
+// are the frame's rows below a level horizon (only the band's rows are
+// written). Below a tilted one they run parallel to the horizon, since the
+// ground's distance, and with it its brightness and texture, is constant
+// along the horizon and not along a row: pixel (x, y) is then on line
+// y + line_of_column[x]. Reserve for the largest frame to keep decide()
 // from allocating.
 struct RowBounds {
   std::vector<std::uint8_t> lo;
   std::vector<std::uint8_t> hi;
-  void reserve(int max_height_px) {
-    lo.reserve(static_cast<std::size_t>(max_height_px));
-    hi.reserve(static_cast<std::size_t>(max_height_px));
+  std::vector<std::int32_t> line_of_column;  // empty: the lines are the rows
+
+  [[nodiscard]] int line(int x, int y) const noexcept {
+    return line_of_column.empty() ? y : y + line_of_column[static_cast<std::size_t>(x)];
   }
+  void reserve(int max_width_px, int max_height_px) {
+    // Lines at most 45 degrees from the rows: at most H + W of them.
+    const auto lines = static_cast<std::size_t>(max_height_px) + static_cast<std::size_t>(max_width_px) + 1;
+    lo.reserve(lines);
+    hi.reserve(lines);
+    line_of_column.reserve(static_cast<std::size_t>(max_width_px));
+  }
+};
+
+// The camera's attitude when the frame was captured, relative to a level
+// camera looking the same way: roll and pitch as the vehicle's (FLU, pitch
+// positive nose down), for a camera fixed to the body along its x axis.
+struct CameraAttitude {
+  double roll_rad = 0.0;
+  double pitch_rad = 0.0;
+};
+
+// The pinhole intrinsics the horizon is placed with (plan::CameraParams:
+// NaN cx, cy are the image centre). NaN focal lengths leave the horizon
+// where a level camera sees it (row cy), whatever the attitude.
+struct HorizonCamera {
+  double fx_px = std::numeric_limits<double>::quiet_NaN();
+  double fy_px = std::numeric_limits<double>::quiet_NaN();
+  double cx_px = std::numeric_limits<double>::quiet_NaN();
+  double cy_px = std::numeric_limits<double>::quiet_NaN();
+};
+
+// The horizon as a frame shows it: pixel (x, y) shows the sky when the ray
+// through its centre points above the horizontal,
+//   up(x, y) = up0 + up_per_x (x + 0.5) + up_per_y (y + 0.5) > 0
+// (up is the ray's world z per unit of the optical axis). A row's sky is
+// then a prefix or a suffix of it (or all or none), which sky_span() gives.
+struct HorizonLine {
+  double up0 = 0.0;
+  double up_per_x = 0.0;
+  double up_per_y = 0.0;
+
+  // Columns [begin, end) of row y, in a frame width_px wide, that show the sky.
+  struct Span {
+    int begin = 0;
+    int end = 0;
+  };
+  [[nodiscard]] bool sky(int x, int y) const noexcept {
+    return up0 + up_per_x * (x + 0.5) + up_per_y * (y + 0.5) > 0.0;
+  }
+  [[nodiscard]] Span sky_span(int y, int width_px) const noexcept;
 };
 
 struct BinarizeDecision {
   enum class Fill { kThreshold, kEmpty, kFull, kRows };
   static constexpr int kNoSplit = 1 << 30;
+  // split_row_px of a frame whose horizon is tilted: the bands meet along
+  // `horizon`, not at a row.
+  static constexpr int kTilted = -1;
   struct Band {
     int threshold = 0;
     Fill fill = Fill::kThreshold;
@@ -71,8 +128,11 @@ struct BinarizeDecision {
   Fill fill = Fill::kThreshold;
   bool dark = false;
   int split_row_px = kNoSplit;
+  HorizonLine horizon;  // where the bands meet when split_row_px is kTilted
   Band ground;
   const RowBounds* rows = nullptr;
+
+  [[nodiscard]] bool tilted() const noexcept { return split_row_px == kTilted; }
 
   [[nodiscard]] Band sky() const noexcept { return Band{threshold, fill, dark}; }
 };
@@ -85,23 +145,26 @@ class Binarizer {
   explicit Binarizer(Polarity polarity = Polarity::kBright, int min_contrast_levels = 0,
                      int uniform_object_level = 256) noexcept
       : polarity_(polarity), min_contrast_levels_(min_contrast_levels), uniform_object_level_(uniform_object_level) {}
-  // horizon_cy_px: the camera's principal row (plan::CameraParams::cy_px),
-  // where a level camera sees the horizon; NaN is the image centre H/2, as
-  // the camera model's "auto". Used only with params.horizon = level.
-  explicit Binarizer(const VisionParams& params, double horizon_cy_px = std::numeric_limits<double>::quiet_NaN()) noexcept
+  // camera: where a level camera sees the horizon (row cy; NaN is the image
+  // centre H/2, as the camera model's "auto") and, for horizon = attitude,
+  // the focal lengths that place it for a tilted one. Unused without a horizon.
+  explicit Binarizer(const VisionParams& params, const HorizonCamera& camera = {}) noexcept
       : Binarizer(params.polarity, params.min_contrast_levels, params.uniform_object_level) {
     horizon_ = params.horizon;
+    camera_ = camera;
     sky_polarity_ = params.sky_polarity;
     sky_min_contrast_levels_ =
         params.sky_min_contrast_levels < 0 ? params.min_contrast_levels : params.sky_min_contrast_levels;
     ground_polarity_ = params.ground_polarity;
-    horizon_cy_px_ = horizon_cy_px;
     sky_contrast_levels_ = params.sky_contrast_levels;
     sky_contrast_frames_ = params.sky_contrast_frames;
     ground_threshold_ = params.ground_threshold;
     row_median_k_ = params.row_median_k;
     row_median_floor_levels_ = params.row_median_floor_levels;
   }
+  // A level camera whose principal row is horizon_cy_px.
+  Binarizer(const VisionParams& params, double horizon_cy_px) noexcept
+      : Binarizer(params, HorizonCamera{.cy_px = horizon_cy_px}) {}
 
   // Thresholds gray into mask (255 = object, 0 = background) and returns the
   // Otsu threshold (of the sky band with a horizon). Bright objects are
@@ -115,6 +178,8 @@ class Binarizer {
   // (band) and the mask is full. process() is decide() followed by writing
   // the decision's mask (SIMD).
   int process(const core::GrayView& gray, core::ImageBuffer& mask) noexcept;
+  // The same for a camera with this attitude (decide(gray, rows, attitude)).
+  int process(const core::GrayView& gray, core::ImageBuffer& mask, const CameraAttitude* attitude) noexcept;
 
   // The histogram, Otsu and the contrast rule of process(), without the mask:
   // for ComponentLabeller::process(gray, decision), which labels the frame
@@ -123,8 +188,18 @@ class Binarizer {
   // The same, writing a kRows band's bounds into `rows` (the pipeline keeps
   // them in the frame's slot, beside the decision that points at them);
   // decide(gray) writes into the binarizer's own. Allocates only when rows
-  // holds fewer rows than the frame.
+  // holds fewer lines than the frame has (or, below a tilted horizon, when
+  // the frame is larger than reserve() said).
   [[nodiscard]] BinarizeDecision decide(const core::GrayView& gray, RowBounds& rows) noexcept;
+  // With horizon = attitude, the bands meet where a camera with this
+  // attitude sees the horizon; null (not known) is a level camera. Other
+  // horizon settings ignore it.
+  [[nodiscard]] BinarizeDecision decide(const core::GrayView& gray, RowBounds& rows,
+                                        const CameraAttitude* attitude) noexcept;
+
+  // Where a camera with this attitude sees the horizon in a frame of this
+  // size (the camera's focal lengths and centre; level without them).
+  [[nodiscard]] HorizonLine horizon_line(int width_px, int height_px, const CameraAttitude& attitude) const noexcept;
 
   // The configured polarity of a frame without a horizon (kMinority: the
   // decision says which class it picked).
@@ -143,6 +218,10 @@ class Binarizer {
   // The histogram of the last frame (both bands).
   [[nodiscard]] const Histogram& histogram() const noexcept { return histogram_; }
 
+  // Reserves what a tilted horizon's ground lines need in a frame this
+  // large (decide() allocates it otherwise, the first time).
+  void reserve(int max_width_px, int max_height_px);
+
  private:
   // Otsu, polarity and the contrast rule (floor min_contrast_levels, 0:
   // none) for the pixels counted in h.
@@ -150,8 +229,25 @@ class Binarizer {
   // Each row of band (rows y_begin.. of the frame) against its median; the
   // rows' histograms add up to the band's, which is written to band_histogram
   // (so the band is read once, not once for the rows and once for Otsu).
-  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows,
-                         Histogram& band_histogram) const noexcept;
+  // ground(y) gives the columns of frame row y that are ground ([0, W) below
+  // a level horizon).
+  template <class GroundColumns>
+  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows, Histogram& band_histogram,
+                         GroundColumns&& ground) const noexcept;
+  // decide() with the bands meeting at row split (kNoSplit: one band).
+  BinarizeDecision decide_split(const core::GrayView& gray, RowBounds& rows, int split) noexcept;
+  // The ground below a tilted horizon against each ground line's median
+  // (RowBounds): the same rule as row_median_bounds(), along the lines.
+  void line_median_bounds(const core::GrayView& gray, const HorizonLine& line, RowBounds& rows,
+                          Histogram& band_histogram);
+  // A line's bounds from its n pixels' counts h.
+  void set_bounds(const std::array<std::uint32_t, 256>& h, std::uint32_t n, std::size_t line,
+                  RowBounds& rows) const noexcept;
+  // decide() for a horizon that crosses rows: the same bands, rules and sky
+  // test, with each row split at its sky span.
+  BinarizeDecision decide_tilted(const core::GrayView& gray, RowBounds& rows, const HorizonLine& line) noexcept;
+  // The sky test (sky_contrast_levels) on this frame's band histograms.
+  bool sky_seen(bool both_bands) noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
@@ -160,7 +256,7 @@ class Binarizer {
   Polarity sky_polarity_ = Polarity::kDark;
   int sky_min_contrast_levels_ = 0;
   Polarity ground_polarity_ = Polarity::kMinority;
-  double horizon_cy_px_ = std::numeric_limits<double>::quiet_NaN();
+  HorizonCamera camera_;
   int sky_contrast_levels_ = 0;
   int sky_contrast_frames_ = 1;
   // The running average of sky median - ground median (NaN before the first frame).
@@ -174,6 +270,8 @@ class Binarizer {
   double row_median_k_ = 2.0;
   int row_median_floor_levels_ = 20;
   RowBounds own_rows_;
+  // Per ground line, 256 counts (line_median_bounds; zero between calls).
+  std::vector<std::uint16_t> line_counts_;
   bool low_contrast_ = false;
   Histogram histogram_{};
   Histogram ground_histogram_{};

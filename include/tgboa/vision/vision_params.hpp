@@ -25,12 +25,16 @@ inline constexpr std::array<core::Choice<Polarity>, 3> kPolarityChoices{{
 // split at the horizon row of a level camera (the camera's cy): sky above,
 // ground below, each with its own Otsu split and polarity. Their grey levels
 // are two different populations, and one global split mostly separates them
-// from each other rather than obstacles from either.
-enum class Horizon { kNone, kLevel };
+// from each other rather than obstacles from either. kAttitude is kLevel for
+// a camera fixed to the body: the bands meet where the horizon is at the
+// frame's capture, from the camera's roll and pitch (a tilted line), and at
+// row cy when a frame comes without an attitude.
+enum class Horizon { kNone, kLevel, kAttitude };
 
-inline constexpr std::array<core::Choice<Horizon>, 2> kHorizonChoices{{
+inline constexpr std::array<core::Choice<Horizon>, 3> kHorizonChoices{{
     {"none", Horizon::kNone},
     {"level", Horizon::kLevel},
+    {"attitude", Horizon::kAttitude},
 }};
 
 // How the ground band is thresholded. kOtsu: one split of the whole band.
@@ -95,7 +99,9 @@ struct VisionParams {
               "this) is one obstacle filling the view: all blocked, not empty. 256 disables");
     v.choice("horizon", horizon, kHorizonChoices,
              "none: one Otsu split of the whole frame (paper); level: the rows above the camera's cy (sky) and "
-             "those from it down (ground) are split apart, each with its own polarity and contrast floor");
+             "those from it down (ground) are split apart, each with its own polarity and contrast floor; "
+             "attitude: the same split along the horizon a body-fixed camera sees at its roll and pitch when the "
+             "frame was captured (the source's, else the vehicle's latest attitude; level without one)");
     v.choice("sky_polarity", sky_polarity, kPolarityChoices,
              "With horizon: level, which Otsu class of the sky band is an object (dark: the sky is the brightest "
              "thing in a daylight view)");
