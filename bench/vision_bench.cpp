@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 #include <cstring>
 #include <map>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -447,6 +448,48 @@ void BM_ChainNatural(benchmark::State& state) {
   report(state, allocs);
 }
 BENCHMARK(BM_ChainNatural)->Unit(benchmark::kMicrosecond);
+
+// The same for a body-fixed camera (render.camera_mount: body, vision.horizon:
+// attitude) rolled 12 degrees and pitched 6 down: each row split at the
+// tilted horizon, the ground's medians along lines parallel to it, each
+// ground pixel labelled against its own line's bounds (one scalar compare).
+// The tilted split and the line medians have their OpenCV reference in
+// tests/vision/horizon_test.cpp; here every frame must go the tilted way.
+void BM_ChainNaturalBodyCamera(benchmark::State& state) {
+  app::Profile p = app::load_demo_profile(TGBOA_SOURCE_DIR "/pipelines/natural.yaml");
+  p.render.camera_mount = world::CameraMount::kBody;
+  p.vision.horizon = vision::Horizon::kAttitude;
+  constexpr int kW = 640;
+  constexpr int kH = 480;
+  const vision::CameraAttitude attitude{12.0 * std::numbers::pi / 180.0, 6.0 * std::numbers::pi / 180.0};
+  std::vector<cv::Mat> gray(kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    const auto seed = 5000u + static_cast<std::uint32_t>(i);
+    const world::World w = world::generate_world(p.world, seed);
+    world::WorldCamera camera(p.camera, kW, kH, p.render, seed);
+    const Eigen::Vector3d along = w.goal_m - w.start_m;
+    world::CameraPose pose;
+    pose.p_world_m = w.start_m + along / 3.0;
+    pose.euler_rad = {attitude.roll_rad, attitude.pitch_rad, std::atan2(along.y(), along.x())};
+    camera.render(w, pose, 0, gray[static_cast<std::size_t>(i)]);
+  }
+  plan::FrameAnalyzer analyzer(p.vision, p.camera, p.plan);
+  int tilted = 0;
+  for (const cv::Mat& g : gray) tilted += analyzer.analyze(vision::gray_view_of(g), 0, -1, &attitude).decision.tilted();
+  if (tilted == 0) {
+    state.SkipWithError("no frame was split along the tilted horizon");
+    return;
+  }
+  std::size_t i = 0;
+  const bench::AllocCounter allocs;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(
+        analyzer.analyze(vision::gray_view_of(gray[i++ % kFrames]), 0, -1, &attitude).plan.selected_index);
+  }
+  report(state, allocs);
+  state.counters["tilted_frames"] = tilted;
+}
+BENCHMARK(BM_ChainNaturalBodyCamera)->Unit(benchmark::kMicrosecond);
 
 // The chain as it was before the label stage thresholded the frame itself:
 // Binarizer::process writes the mask, the labeller reads it back. Beside
