@@ -414,18 +414,27 @@ BENCHMARK(BM_Chain)->Apply(set_size_args);
 // against OpenCV's Otsu split of the same rows of cv::blur's frame; the row
 // medians and the labels have their independent references in
 // tests/vision/horizon_test.cpp and prefilter_test.cpp.
-void BM_ChainNatural(benchmark::State& state) {
-  const app::Profile p = app::load_demo_profile(TGBOA_SOURCE_DIR "/pipelines/natural.yaml");
-  constexpr int kW = 640;
-  constexpr int kH = 480;
+// kFrames natural 640x480 frames of the profile's seeded worlds 5000..,
+// from a third of the way to the goal, looking at it, the body (and a
+// body-fixed camera) at this roll and pitch.
+std::vector<cv::Mat> natural_frames(const app::Profile& p, const vision::CameraAttitude& attitude) {
   std::vector<cv::Mat> gray(kFrames);
   for (int i = 0; i < kFrames; ++i) {
     const auto seed = 5000u + static_cast<std::uint32_t>(i);
     const world::World w = world::generate_world(p.world, seed);
-    world::WorldCamera camera(p.camera, kW, kH, p.render, seed);
+    world::WorldCamera camera(p.camera, 640, 480, p.render, seed);
     const Eigen::Vector3d along = w.goal_m - w.start_m;
-    camera.render(w, w.start_m + along / 3.0, std::atan2(along.y(), along.x()), 0, gray[static_cast<std::size_t>(i)]);
+    world::CameraPose pose;
+    pose.p_world_m = w.start_m + along / 3.0;
+    pose.euler_rad = {attitude.roll_rad, attitude.pitch_rad, std::atan2(along.y(), along.x())};
+    camera.render(w, pose, 0, gray[static_cast<std::size_t>(i)]);
   }
+  return gray;
+}
+
+void BM_ChainNatural(benchmark::State& state) {
+  const app::Profile p = app::load_demo_profile(TGBOA_SOURCE_DIR "/pipelines/natural.yaml");
+  const std::vector<cv::Mat> gray = natural_frames(p, vision::CameraAttitude{});
   plan::FrameAnalyzer analyzer(p.vision, p.camera, p.plan);
   for (const cv::Mat& g : gray) {
     const auto& a = analyzer.analyze(vision::gray_view_of(g));
@@ -459,20 +468,8 @@ void BM_ChainNaturalBodyCamera(benchmark::State& state) {
   app::Profile p = app::load_demo_profile(TGBOA_SOURCE_DIR "/pipelines/natural.yaml");
   p.render.camera_mount = world::CameraMount::kBody;
   p.vision.horizon = vision::Horizon::kAttitude;
-  constexpr int kW = 640;
-  constexpr int kH = 480;
   const vision::CameraAttitude attitude{12.0 * std::numbers::pi / 180.0, 6.0 * std::numbers::pi / 180.0};
-  std::vector<cv::Mat> gray(kFrames);
-  for (int i = 0; i < kFrames; ++i) {
-    const auto seed = 5000u + static_cast<std::uint32_t>(i);
-    const world::World w = world::generate_world(p.world, seed);
-    world::WorldCamera camera(p.camera, kW, kH, p.render, seed);
-    const Eigen::Vector3d along = w.goal_m - w.start_m;
-    world::CameraPose pose;
-    pose.p_world_m = w.start_m + along / 3.0;
-    pose.euler_rad = {attitude.roll_rad, attitude.pitch_rad, std::atan2(along.y(), along.x())};
-    camera.render(w, pose, 0, gray[static_cast<std::size_t>(i)]);
-  }
+  const std::vector<cv::Mat> gray = natural_frames(p, attitude);
   plan::FrameAnalyzer analyzer(p.vision, p.camera, p.plan);
   int tilted = 0;
   for (const cv::Mat& g : gray) tilted += analyzer.analyze(vision::gray_view_of(g), 0, -1, &attitude).decision.tilted();
