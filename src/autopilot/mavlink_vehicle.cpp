@@ -125,6 +125,17 @@ MavlinkVehicle::AutopilotStatus MavlinkVehicle::status() const {
   return status_;
 }
 
+Eigen::Vector2d MavlinkVehicle::roll_pitch_at(std::int64_t t_ns) const {
+  {
+    std::lock_guard lock(mutex_);
+    if (!history_.empty()) {
+      const Pose p = history_.at(t_ns);
+      return {p.euler_rad.x(), p.euler_rad.y()};
+    }
+  }
+  return pipeline::Vehicle::roll_pitch_at(t_ns);
+}
+
 std::string MavlinkVehicle::progress_note() const {
   const int link = progress_link_.load(std::memory_order_relaxed);
   return fmt::format("vehicle_link {}{}  setpoints {}", link == 0 ? "waiting" : (link == 1 ? "ok" : "LOST"),

@@ -192,9 +192,15 @@ class IngestSink final : public FrameSink {
       if (f.has_camera_attitude) {
         slot.attitude = vision::CameraAttitude{f.camera_roll_rad, f.camera_pitch_rad};
       } else {
-        // A stream does not carry the attitude: the vehicle's last report,
-        // as old as the camera's latency plus one control step.
-        slot.attitude = vehicle_attitude();
+        // A stream does not carry the attitude: the vehicle's at the
+        // capture (the sender's stamp moved onto this host's monotonic
+        // clock), else at the arrival, as well as the vehicle knows it.
+        std::int64_t capture_ns = f.arrival_ns;
+        if (f.has_capture_time) {
+          const std::int64_t age_ns = core::realtime_ns() - f.capture_unix_ns;
+          if (age_ns >= 0) capture_ns = core::monotonic_ns() - age_ns;
+        }
+        slot.attitude = vehicle_attitude(capture_ns);
       }
     }
     slot.t = FrameTimes{};
@@ -205,10 +211,10 @@ class IngestSink final : public FrameSink {
   }
 
  private:
-  vision::CameraAttitude vehicle_attitude() noexcept {
+  vision::CameraAttitude vehicle_attitude(std::int64_t t_ns) noexcept {
     try {
-      const VehicleSnapshot v = s_.vehicle.feedback().latest();
-      return vision::CameraAttitude{v.euler_rad.x(), v.euler_rad.y()};
+      const Eigen::Vector2d rp = s_.vehicle.roll_pitch_at(t_ns);
+      return vision::CameraAttitude{rp.x(), rp.y()};
     } catch (const std::system_error& e) {
       s_.fail("ingest", e.what());
       return {};

@@ -96,6 +96,8 @@ class TestAutopilot {
         p.z = -5.0f;
         send(p);
         mavlink::Attitude a;
+        a.roll = roll_ned_.load();
+        a.pitch = pitch_ned_.load();
         a.yaw = yaw_ned_.load();
         send(a);
         std::this_thread::sleep_for(20ms);  // the autopilot's own rate, not a synchronisation
@@ -135,6 +137,8 @@ class TestAutopilot {
 
   std::atomic<bool> offboard_{false};
   std::atomic<float> yaw_ned_{0.0f};
+  std::atomic<float> roll_ned_{0.0f};
+  std::atomic<float> pitch_ned_{0.0f};
   std::mutex mutex_;  // guards the received vectors and the parser
   std::vector<mavlink::SetPositionTargetLocalNed> setpoints_;
   std::vector<mavlink::ObstacleDistance> obstacles_;
@@ -283,6 +287,32 @@ TEST(MavlinkVehicle, StreamsFromTheStartHoldsUntilOffboardThenFliesAndHoldsWhenT
   EXPECT_EQ(stats.link.arrival_to_setpoint.count(), 3u);
   EXPECT_EQ(stats.plans_received, 3u);
   EXPECT_EQ(stats.link.rx_bad_crc, 0u);
+}
+
+// vision.horizon: attitude asks the vehicle for its roll and pitch when a
+// frame was captured: the state history's, in FLU (pitch nose down).
+TEST(MavlinkVehicle, TheAttitudeAtAFramesCaptureComesFromTheStateHistory) {
+  TestAutopilot ap;
+  ap.offboard_.store(true);
+  FlyingVehicle v(ap.url());
+  ap.roll_ned_.store(0.1f);
+  ap.pitch_ned_.store(0.2f);  // nose up in NED
+  ap.start_streaming();
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().status().engaged; }));
+  std::this_thread::sleep_for(200ms);  // a stretch of history at that attitude
+  const std::int64_t before_ns = core::monotonic_ns() - 50'000'000;
+  ap.roll_ned_.store(-0.3f);
+  ap.pitch_ned_.store(-0.05f);
+  // The newest state in the history has the new attitude (states come with
+  // each position, the attitude beside them).
+  ASSERT_TRUE(ap.wait_for([&] { return v.vehicle().roll_pitch_at(core::monotonic_ns()).x() < -0.29; }));
+  const Eigen::Vector2d then = v.vehicle().roll_pitch_at(before_ns);
+  EXPECT_NEAR(then.x(), 0.1, 1e-6);
+  EXPECT_NEAR(then.y(), -0.2, 1e-6);
+  const Eigen::Vector2d now = v.vehicle().roll_pitch_at(core::monotonic_ns());
+  EXPECT_NEAR(now.x(), -0.3, 1e-6);
+  EXPECT_NEAR(now.y(), 0.05, 1e-6);
+  v.stop();
 }
 
 TEST(MavlinkVehicle, APlanIsPlacedAtItsFramesCapturePoseOnATurningVehicle) {

@@ -6,6 +6,7 @@
 #include <sys/resource.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -15,9 +16,9 @@
 #include "support/pipeline_config.hpp"
 #include "support/run_process.hpp"
 #include "support/synthetic_frames.hpp"
+#include "tgboa/core/clock.hpp"
 #include "tgboa/pipeline/frame_observer.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
-#include "tgboa/core/clock.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
 #include "tgboa/plan/camera_model.hpp"
 #include "tgboa/plan/frame_analyzer.hpp"
@@ -256,24 +257,32 @@ class AttitudeSource final : public FrameSource {
   std::vector<vision::CameraAttitude> attitudes_;
 };
 
-// A rolled and pitched camera's frames: the binarize stage splits each along
-// the horizon of the attitude the source gave with it, as FrameAnalyzer does
-// with that attitude, and not as it does for a level camera.
-TEST_F(PipelineTest, TheHorizonFollowsEachFramesCameraAttitude) {
-  PipelineConfig c = test_config(dir_, true);
+// A rolled and pitched camera's frames (a bright sky over a mid-grey
+// ground, a dark obstacle somewhere), their attitudes, and the free regions
+// FrameAnalyzer decides for each with its attitude; the level analysis
+// must differ on enough of them for the test to tell the two apart.
+struct TiltedFrames {
+  std::vector<cv::Mat> frames;
+  std::vector<vision::CameraAttitude> attitudes;
+  std::vector<std::vector<int>> expected_free;
+};
+
+PipelineConfig attitude_config(const std::string& dir) {
+  PipelineConfig c = test_config(dir, true);
   c.vision.horizon = vision::Horizon::kAttitude;
   c.vision.sky_polarity = vision::Polarity::kDark;
   c.vision.ground_polarity = vision::Polarity::kDark;
   c.vision.min_contrast_levels = 30;
-  std::vector<cv::Mat> frames;
-  std::vector<vision::CameraAttitude> attitudes;
+  return c;
+}
+
+TiltedFrames tilted_frames(const PipelineConfig& c) {
+  TiltedFrames t;
   const vision::Binarizer geometry(c.vision, plan::horizon_camera(c.camera));
   cv::RNG rng(11);
   for (int k = 0; k < 24; ++k) {
     const vision::CameraAttitude a{rng.uniform(-0.5, 0.5), rng.uniform(-0.2, 0.2)};
     const vision::HorizonLine line = geometry.horizon_line(640, 480, a);
-    // A bright sky over a mid-grey ground, each with a little noise, and a
-    // dark obstacle somewhere.
     cv::Mat g(480, 640, CV_8UC1);
     rng.fill(g, cv::RNG::UNIFORM, 105, 125);
     for (int y = 0; y < 480; ++y) {
@@ -283,37 +292,82 @@ TEST_F(PipelineTest, TheHorizonFollowsEachFramesCameraAttitude) {
       }
     }
     cv::rectangle(g, cv::Rect(rng.uniform(0, 560), rng.uniform(0, 360), 80, 120), cv::Scalar(30), cv::FILLED);
-    frames.push_back(g);
-    attitudes.push_back(a);
+    t.frames.push_back(g);
+    t.attitudes.push_back(a);
   }
   plan::FrameAnalyzer tilted(c.vision, c.camera, c.plan);
   plan::FrameAnalyzer level(c.vision, c.camera, c.plan);
-  std::vector<std::vector<int>> expected;
   int differs_from_level = 0;
-  for (std::size_t k = 0; k < frames.size(); ++k) {
-    const plan::FrameAnalysis& a = tilted.analyze(vision::gray_view_of(frames[k]), 0, -1, &attitudes[k]);
+  for (std::size_t k = 0; k < t.frames.size(); ++k) {
+    const plan::FrameAnalysis& a = tilted.analyze(vision::gray_view_of(t.frames[k]), 0, -1, &t.attitudes[k]);
+    const plan::FrameAnalysis& l = level.analyze(vision::gray_view_of(t.frames[k]));
     std::vector<int> free;
+    bool same = true;
     for (int i = 0; i < a.occupancy.region_count; ++i) {
       if (a.occupancy.is_free(i)) free.push_back(i + 1);
-    }
-    const plan::FrameAnalysis& l = level.analyze(vision::gray_view_of(frames[k]));
-    bool same = true;
-    for (int i = 0; i < l.occupancy.region_count; ++i) {
-      same = same && l.occupancy.is_free(i) == (std::find(free.begin(), free.end(), i + 1) != free.end());
+      same = same && a.occupancy.is_free(i) == l.occupancy.is_free(i);
     }
     differs_from_level += same ? 0 : 1;
-    expected.push_back(free);
+    t.expected_free.push_back(free);
   }
-  ASSERT_GE(differs_from_level, 12) << "the frames do not tell a tilted horizon from a level one";
-  AttitudeSource source(frames, attitudes);
-  const RunResult r = run_pipeline(c, source);
-  ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
-  const auto lines = read_jsonl(dir_ + "/frames.jsonl");
-  ASSERT_EQ(lines.size(), frames.size());
+  EXPECT_GE(differs_from_level, 12) << "the frames do not tell a tilted horizon from a level one";
+  return t;
+}
+
+void expect_free_sets(const std::string& dir, const TiltedFrames& t) {
+  const auto lines = read_jsonl(dir + "/frames.jsonl");
+  ASSERT_EQ(lines.size(), t.frames.size());
   for (const auto& j : lines) {
     const auto seq = j["seq"].get<std::size_t>();
-    EXPECT_EQ(j["free"].get<std::vector<int>>(), expected[seq]) << "frame " << seq;
+    EXPECT_EQ(j["free"].get<std::vector<int>>(), t.expected_free[seq]) << "frame " << seq;
   }
+}
+
+// The binarize stage splits each frame along the horizon of the attitude
+// its source gave with it, as FrameAnalyzer does with that attitude.
+TEST_F(PipelineTest, TheHorizonFollowsEachFramesCameraAttitude) {
+  const PipelineConfig c = attitude_config(dir_);
+  const TiltedFrames t = tilted_frames(c);
+  AttitudeSource source(t.frames, t.attitudes);
+  const RunResult r = run_pipeline(c, source);
+  ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+  expect_free_sets(dir_, t);
+}
+
+// A vehicle that reports the k-th attitude to the k-th question (the
+// ingest stage asks once a frame, in order) and flies nothing.
+class AttitudeVehicle final : public Vehicle {
+ public:
+  explicit AttitudeVehicle(std::vector<vision::CameraAttitude> attitudes)
+      : Vehicle(VehicleSnapshot{}), attitudes_(std::move(attitudes)) {}
+  void fly(PlanInbox& inbox, TelemetryWriter::Producer*) override {
+    PlanMessage m;
+    while (!inbox.ended() && !inbox.aborted()) (void)inbox.next(m, std::chrono::milliseconds(50));
+  }
+  void report(ControlStats&) const override {}
+  [[nodiscard]] std::string describe() const override { return "attitudes in frame order"; }
+  [[nodiscard]] Eigen::Vector2d roll_pitch_at(std::int64_t) const override {
+    const vision::CameraAttitude& a = attitudes_.at(asked_.fetch_add(1) % attitudes_.size());
+    return {a.roll_rad, a.pitch_rad};
+  }
+  [[nodiscard]] std::size_t asked() const noexcept { return asked_.load(); }
+
+ private:
+  std::vector<vision::CameraAttitude> attitudes_;
+  mutable std::atomic<std::size_t> asked_{0};
+};
+
+// A stream's frames carry no attitude: the binarize stage splits each along
+// the horizon of the attitude the vehicle gives for it.
+TEST_F(PipelineTest, AFrameWithoutAnAttitudeTakesTheVehicles) {
+  const PipelineConfig c = attitude_config(dir_);
+  const TiltedFrames t = tilted_frames(c);
+  MemoryFrameSource source(t.frames, t.frames.size(), 90.0, false);
+  AttitudeVehicle vehicle(t.attitudes);
+  const RunResult r = run_pipeline(c, PipelineParts{source, &vehicle, {}});
+  ASSERT_TRUE(r.source_end.ok) << r.source_end.message;
+  EXPECT_EQ(vehicle.asked(), t.frames.size());
+  expect_free_sets(dir_, t);
 }
 
 }  // namespace

@@ -72,6 +72,10 @@ class MavlinkVehicle final : public pipeline::Vehicle {
   void report(pipeline::ControlStats& stats) const override;
   [[nodiscard]] std::string describe() const override;
   [[nodiscard]] std::string progress_note() const override;
+  // Any thread: the attitude in the state history at t_ns (interpolated;
+  // the oldest or newest state outside it), the latest feedback before any
+  // state came.
+  [[nodiscard]] Eigen::Vector2d roll_pitch_at(std::int64_t t_ns) const override;
 
   // What the autopilot last said of itself (receive thread writes; any thread reads).
   struct AutopilotStatus {

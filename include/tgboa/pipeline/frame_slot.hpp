@@ -33,7 +33,7 @@ struct FrameSlot {
   bool has_capture_time = false;
   std::int64_t capture_unix_ns = 0;  // sender's capture time (RFC 6051), Unix epoch
   // The camera's attitude at capture, with vision.horizon: attitude (the
-  // source's, else the vehicle's latest when the frame was ingested).
+  // source's, else the vehicle's at the frame's capture or arrival).
   bool has_attitude = false;
   vision::CameraAttitude attitude;
   FrameTimes t;

@@ -19,7 +19,7 @@ struct SourceFrame {
   std::int64_t capture_unix_ns = 0; // sender's capture time, when stamped
   // The camera's roll and pitch at capture (vision.horizon: attitude), when
   // the source knows them (a renderer does; a video stream does not, and
-  // the pipeline then takes the vehicle's latest attitude).
+  // the pipeline then asks the vehicle: Vehicle::roll_pitch_at).
   bool has_camera_attitude = false;
   double camera_roll_rad = 0.0;
   double camera_pitch_rad = 0.0;

@@ -181,6 +181,17 @@ class Vehicle {
   // ("vehicle_link ok OFFBOARD"); "" for none. Must be thread-safe.
   [[nodiscard]] virtual std::string progress_note() const { return {}; }
 
+  // Any thread (the ingest stage's, for vision.horizon: attitude): the
+  // vehicle's roll and pitch (rad, FLU) at t_ns (CLOCK_MONOTONIC), as well
+  // as the vehicle knows them. This default is the latest state reported
+  // on feedback(), whatever t_ns; a vehicle that keeps a history of its
+  // states gives the one at t_ns. May throw std::system_error (a mutex).
+  [[nodiscard]] virtual Eigen::Vector2d roll_pitch_at(std::int64_t t_ns) const {
+    (void)t_ns;
+    const VehicleSnapshot v = feedback_.latest();
+    return {v.euler_rad.x(), v.euler_rad.y()};
+  }
+
   // Any thread: the feedback edge.
   [[nodiscard]] VehicleFeedback& feedback() noexcept { return feedback_; }
   [[nodiscard]] const VehicleFeedback& feedback() const noexcept { return feedback_; }

@@ -101,7 +101,7 @@ struct VisionParams {
              "none: one Otsu split of the whole frame (paper); level: the rows above the camera's cy (sky) and "
              "those from it down (ground) are split apart, each with its own polarity and contrast floor; "
              "attitude: the same split along the horizon a body-fixed camera sees at its roll and pitch when the "
-             "frame was captured (the source's, else the vehicle's latest attitude; level without one)");
+             "frame was captured (the source's, else the vehicle's at the capture; level without one)");
     v.choice("sky_polarity", sky_polarity, kPolarityChoices,
              "With horizon: level, which Otsu class of the sky band is an object (dark: the sky is the brightest "
              "thing in a daylight view)");
