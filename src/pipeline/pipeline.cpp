@@ -405,7 +405,8 @@ RunResult run_pipeline(const PipelineConfig& config, const PipelineParts& parts)
         // The decision alone: the label stage thresholds the frame as it
         // extracts runs, so no mask is written and read back in between.
         slot.vision_gray = vision::prefiltered(config.vision.prefilter, slot.gray.view(), slot.filtered);
-        slot.decision = binarizer.decide(slot.vision_gray, slot.row_bounds, slot.has_attitude ? &slot.attitude : nullptr);
+        slot.decision =
+            binarizer.decide(slot.vision_gray, slot.row_bounds, slot.has_attitude ? &slot.attitude : nullptr);
         slot.threshold = slot.decision.threshold;
         slot.t.binarized_ns = core::monotonic_ns();
       });

@@ -37,7 +37,9 @@ void print_analysis(std::ostream& out, const std::string& image_path, int width_
                           vision_params.row_median_floor_levels)
             : fmt::format("{} (Otsu, {} objects{})", d.ground.threshold, polarity(d.ground.dark), fill(d.ground.fill));
     // A tilted horizon by the rows where it meets the frame's left and right edges.
-    const auto edge_row = [&d](double x) { return -(d.horizon.up0 + d.horizon.up_per_x * x) / d.horizon.up_per_y - 0.5; };
+    const auto edge_row = [&d](double u_px) {
+      return -(d.horizon.up0 + d.horizon.up_per_x * u_px) / d.horizon.up_per_y - 0.5;
+    };
     const std::string where =
         !d.tilted() ? fmt::format("row {}", d.split_row_px)
         : d.horizon.up_per_y != 0.0

@@ -365,7 +365,8 @@ bool Binarizer::sky_seen(bool both_bands) noexcept {
   return seen;
 }
 
-BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows, const CameraAttitude* attitude) noexcept {
+BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows,
+                                   const CameraAttitude* attitude) noexcept {
   low_contrast_ = false;
   if (horizon_ == Horizon::kAttitude && attitude != nullptr && !std::isnan(camera_.fx_px) &&
       !std::isnan(camera_.fy_px)) {

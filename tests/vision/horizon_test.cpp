@@ -548,14 +548,19 @@ cv::Mat opencv_tilted_mask(const cv::Mat& gray, const VisionParams& p, const Hor
     std::map<long, std::vector<cv::Point>> lines;
     for (int y = 0; y < gray.rows; ++y) {
       for (int x = 0; x < gray.cols; ++x) {
-        if (ground.at<std::uint8_t>(y, x) != 0) lines[y - std::lround(slope * (x + 0.5 - gray.cols / 2.0))].emplace_back(x, y);
+        if (ground.at<std::uint8_t>(y, x) == 0) continue;
+        lines[y - std::lround(slope * (x + 0.5 - gray.cols / 2.0))].emplace_back(x, y);
       }
     }
     for (const auto& [key, pixels] : lines) {
       cv::Mat values(1, static_cast<int>(pixels.size()), CV_8UC1);
-      for (std::size_t i = 0; i < pixels.size(); ++i) values.at<std::uint8_t>(0, static_cast<int>(i)) = gray.at<std::uint8_t>(pixels[i]);
+      for (std::size_t i = 0; i < pixels.size(); ++i) {
+        values.at<std::uint8_t>(0, static_cast<int>(i)) = gray.at<std::uint8_t>(pixels[i]);
+      }
       const cv::Mat object = opencv_rows(values, p);
-      for (std::size_t i = 0; i < pixels.size(); ++i) mask.at<std::uint8_t>(pixels[i]) = object.at<std::uint8_t>(0, static_cast<int>(i));
+      for (std::size_t i = 0; i < pixels.size(); ++i) {
+        mask.at<std::uint8_t>(pixels[i]) = object.at<std::uint8_t>(0, static_cast<int>(i));
+      }
     }
   } else {
     scatter(opencv_band(gather(gray, ground), p.ground_polarity, p.min_contrast_levels, p.uniform_object_level),
