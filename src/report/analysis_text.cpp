@@ -33,8 +33,9 @@ void print_analysis(std::ostream& out, const std::string& image_path, int width_
   } else {
     const std::string ground =
         d.ground.fill == vision::BinarizeDecision::Fill::kRows
-            ? fmt::format("each row against its median (k {}, floor {} levels)", vision_params.row_median_k,
-                          vision_params.row_median_floor_levels)
+            ? fmt::format("each {} against its median (k {}, floor {} levels)",
+                          d.rows != nullptr && !d.rows->line_of_column.empty() ? "line along the horizon" : "row",
+                          vision_params.row_median_k, vision_params.row_median_floor_levels)
             : fmt::format("{} (Otsu, {} objects{})", d.ground.threshold, polarity(d.ground.dark), fill(d.ground.fill));
     // A tilted horizon by the rows where it meets the frame's left and right edges.
     const auto edge_row = [&d](double u_px) {

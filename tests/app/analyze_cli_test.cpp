@@ -297,6 +297,7 @@ TEST_F(AnalyzeCli, AttitudePlacesTheHorizonOfABodyCamerasStill) {
                                  shell_quote(dir_ + "/body0.png"));
   ASSERT_EQ(human.exit_code, 0) << human.err;
   EXPECT_NE(human.out.find("above the horizon from row"), std::string::npos) << human.out;
+  EXPECT_NE(human.out.find("ground each line along the horizon against its median"), std::string::npos) << human.out;
   // Bad attitudes, and one the profile would not use.
   const std::string img = shell_quote(dir_ + "/body0.png");
   const std::string config = " --config " + shell_quote(yaml) + " ";
