@@ -97,6 +97,13 @@ BinarizeDecision::Band Binarizer::decide_band(const Histogram& h, Polarity polar
 }
 
 namespace {
+// The decision's first band: the whole frame, or the sky band.
+void set_first_band(BinarizeDecision& d, const BinarizeDecision::Band& b) noexcept {
+  d.threshold = b.threshold;
+  d.fill = b.fill;
+  d.dark = b.dark;
+}
+
 // The lowest level with at least half the pixels at or below it; 0 for none.
 int median_level(const Histogram& h) noexcept {
   std::uint64_t total = 0;
@@ -112,8 +119,11 @@ int median_level(const Histogram& h) noexcept {
 }  // namespace
 
 namespace {
-// Counts in four interleaved tables (equal neighbours do not serialise on
-// one counter), added into a histogram by drain_into().
+// Counts in four interleaved tables: a ground row repeats its levels, and
+// with one table the increments of equal neighbours would serialise on
+// store-to-load forwarding. Count is the tables' type: 16 bits keep the four
+// at 2 KiB for a row's counts (at most 65535 per table before take()).
+template <class Count>
 class Counts {
  public:
   void add(const std::uint8_t* p, int n) noexcept {
@@ -128,12 +138,23 @@ class Counts {
     }
     for (; x < n; ++x) ++t_[0][p[x]];
   }
-  void drain_into(Histogram& h) const noexcept {
-    for (std::size_t i = 0; i < h.size(); ++i) h[i] = t_[0][i] + t_[1][i] + t_[2][i] + t_[3][i];
+  // h becomes the counts (added to h when accumulate), and the tables are
+  // cleared: vector stores in the loop that reads them, cheaper than a
+  // separate fill.
+  void take(Histogram& h, bool accumulate) noexcept {
+    const std::uint32_t keep = accumulate ? ~0U : 0U;
+    for (std::size_t i = 0; i < h.size(); ++i) {
+      std::uint32_t c = h[i] & keep;
+      for (auto& t : t_) {
+        c += t[i];
+        t[i] = 0;
+      }
+      h[i] = c;
+    }
   }
 
  private:
-  alignas(64) std::array<std::array<std::uint32_t, 256>, 4> t_{};
+  alignas(64) std::array<std::array<Count, 256>, 4> t_{};
 };
 
 // The ground columns of a row whose sky is `sky` (a prefix, a suffix, all or
@@ -203,15 +224,11 @@ HorizonLine Binarizer::horizon_line(int width_px, int height_px, const CameraAtt
 template <class GroundColumns>
 void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows, Histogram& band_histogram,
                                   GroundColumns&& ground) const noexcept {
-  // A row's counts in four interleaved tables, as in the frame's histogram: a
-  // ground row repeats its levels, and with one table the increments of equal
-  // neighbours would serialise on store-to-load forwarding. 16-bit counts
-  // keep the four tables at 2 KiB; a table counts at most kChunkPx / 4 + 3
-  // pixels before it is drained into h, and the drain clears it (vector
-  // stores in the loop that reads it: cheaper than a separate fill a row).
+  // A row's counts in 16-bit tables: a table counts at most kChunkPx / 4 + 3
+  // pixels before they are taken into h.
   constexpr int kChunkPx = 4 * 65532;
-  alignas(64) std::array<std::array<std::uint16_t, 256>, 4> sub{};
-  std::array<std::uint32_t, 256> h{};
+  Counts<std::uint16_t> sub;
+  Histogram h{};
   band_histogram.fill(0);
   for (int y = 0; y < band.height_px; ++y) {
     const HorizonLine::Span columns = ground(y_begin + y);
@@ -223,28 +240,10 @@ void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBo
       continue;
     }
     const std::uint8_t* p = band.row(y) + columns.begin;
+    // h is this row's: set by the first chunk, added to by the others.
     for (int x0 = 0; x0 < width; x0 += kChunkPx) {
-      const int x1 = std::min(width, x0 + kChunkPx);
-      int x = x0;
-      for (; x + 4 <= x1; x += 4) {
-        std::uint32_t w;
-        std::memcpy(&w, p + x, 4);
-        ++sub[0][w & 0xFF];
-        ++sub[1][(w >> 8) & 0xFF];
-        ++sub[2][(w >> 16) & 0xFF];
-        ++sub[3][w >> 24];
-      }
-      for (; x < x1; ++x) ++sub[0][p[x]];
-      // h is this row's: set by the first chunk, added to by the others.
-      const std::uint32_t keep = x0 == 0 ? 0U : ~0U;
-      for (std::size_t i = 0; i < h.size(); ++i) {
-        std::uint32_t c = h[i] & keep;
-        for (auto& t : sub) {
-          c += t[i];
-          t[i] = 0;
-        }
-        h[i] = c;
-      }
+      sub.add(p + x0, std::min(width, x0 + kChunkPx) - x0);
+      sub.take(h, x0 != 0);
     }
     for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
     set_bounds(h, static_cast<std::uint32_t>(width), row, rows);
@@ -383,16 +382,10 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows,
 }
 
 BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& rows, int split) noexcept {
-  BinarizeDecision d;
-  // The decision's first band: the whole frame, or the sky band.
-  const auto first_band = [&d](const BinarizeDecision::Band& b) {
-    d.threshold = b.threshold;
-    d.fill = b.fill;
-    d.dark = b.dark;
-  };
   if (split == BinarizeDecision::kNoSplit) {
     compute_histogram(gray, histogram_);
-    first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
+    BinarizeDecision d;
+    set_first_band(d, decide_band(histogram_, polarity_, min_contrast_levels_));
     return d;
   }
   // Each band's histogram on its own rows; an empty band decides "no
@@ -420,18 +413,27 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   } else {
     compute_histogram(ground, ground_histogram_);
   }
-  if (!sky_seen(sky.height_px > 0 && ground.height_px > 0) && sky_contrast_levels_ > 0) {
+  BinarizeDecision d = decide_bands(sky.height_px > 0 && ground.height_px > 0, row_median, rows);
+  if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
+  d.split_row_px = split;
+  // The same band histogram again, with the rows.
+  if (row_median && !rows_first) row_bounds();
+  return d;
+}
+
+BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, RowBounds& rows) noexcept {
+  BinarizeDecision d;
+  if (!sky_seen(both_bands) && sky_contrast_levels_ > 0) {
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
     for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
-    first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
+    set_first_band(d, decide_band(histogram_, polarity_, min_contrast_levels_));
     return d;
   }
-  first_band(decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
-  d.split_row_px = split;
+  set_first_band(d, decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
+  d.split_row_px = 0;  // split: the caller says where
   d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
   if (row_median) {
-    if (!rows_first) row_bounds();  // the same band histogram again, with the rows
     d.ground.fill = BinarizeDecision::Fill::kRows;
     d.ground.dark = false;
     d.rows = &rows;
@@ -443,9 +445,8 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
 
 BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds& rows,
                                           const HorizonLine& line) noexcept {
-  BinarizeDecision d;
   const int w = gray.width_px;
-  Counts sky_counts;
+  Counts<std::uint32_t> sky_counts;
   std::uint64_t sky_px = 0;
   std::uint64_t ground_px = 0;
   for (int y = 0; y < gray.height_px; ++y) {
@@ -454,7 +455,7 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
     sky_px += static_cast<std::uint64_t>(span.end - span.begin);
     ground_px += static_cast<std::uint64_t>(w - (span.end - span.begin));
   }
-  sky_counts.drain_into(histogram_);
+  sky_counts.take(histogram_, false);
   // The row medians read the ground anyway and give its histogram; made
   // whatever the sky test says (this path has no previous frame to guess from).
   const bool row_median = ground_threshold_ == GroundThreshold::kRowMedian && ground_px > 0;
@@ -472,33 +473,17 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
                         [&line, w](int y) { return ground_of(line.sky_span(y, w), w); });
     }
   } else {
-    Counts ground_counts;
+    Counts<std::uint32_t> ground_counts;
     for (int y = 0; y < gray.height_px; ++y) {
       const HorizonLine::Span g = ground_of(line.sky_span(y, w), w);
       ground_counts.add(gray.row(y) + g.begin, g.end - g.begin);
     }
-    ground_counts.drain_into(ground_histogram_);
+    ground_counts.take(ground_histogram_, false);
   }
-  const auto first_band = [&d](const BinarizeDecision::Band& b) {
-    d.threshold = b.threshold;
-    d.fill = b.fill;
-    d.dark = b.dark;
-  };
-  if (!sky_seen(sky_px > 0 && ground_px > 0) && sky_contrast_levels_ > 0) {
-    for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
-    first_band(decide_band(histogram_, polarity_, min_contrast_levels_));
-    return d;
-  }
-  first_band(decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
+  BinarizeDecision d = decide_bands(sky_px > 0 && ground_px > 0, row_median, rows);
+  if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
   d.split_row_px = BinarizeDecision::kTilted;
   d.horizon = line;
-  d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
-  if (row_median) {
-    d.ground.fill = BinarizeDecision::Fill::kRows;
-    d.ground.dark = false;
-    d.rows = &rows;
-  }
-  for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
   return d;
 }
 

@@ -248,6 +248,12 @@ class Binarizer {
   BinarizeDecision decide_tilted(const core::GrayView& gray, RowBounds& rows, const HorizonLine& line) noexcept;
   // The sky test (sky_contrast_levels) on this frame's band histograms.
   bool sky_seen(bool both_bands) noexcept;
+  // Both paths' decision from the bands' histograms (histogram_ the sky's,
+  // ground_histogram_ the ground's; both_bands: neither is empty): the sky
+  // test, then one image (split_row_px kNoSplit) or each band's rule
+  // (split_row_px 0, for the caller to place; row_median: the ground by
+  // `rows`). Leaves the frame's histogram in histogram_.
+  BinarizeDecision decide_bands(bool both_bands, bool row_median, RowBounds& rows) noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
