@@ -45,10 +45,11 @@ struct ClassMeans {
 // without one split_row_px is kNoSplit and `ground` is unused. With horizon =
 // attitude and a rolled camera, split_row_px is kTilted and the bands are
 // the pixels on either side of `horizon` (HorizonLine::sky). A ground band
-// thresholded row by row (GroundThreshold::kRowMedian) has fill kRows: the
-// ground pixels of row y are object outside [rows->lo[y], rows->hi[y]], and
-// `rows` points at the bounds decide() wrote, which the decision's user must
-// keep alive with it.
+// thresholded row by row (GroundThreshold::kRowMedian) has fill kRows: a
+// ground pixel (x, y) is object outside [rows->lo[l], rows->hi[l]], l =
+// rows->line(x, y) (its row, or below a tilted horizon its line along it),
+// and `rows` points at the bounds decide() wrote, which the decision's user
+// must keep alive with it.
 
 // The background intervals of a kRows band, one per ground line. The lines
 // are the frame's rows below a level horizon (only the band's rows are
