@@ -33,7 +33,7 @@ const std::string kSource = TGBOA_SOURCE_DIR;
 class AnalyzeCli : public ::testing::Test {
  protected:
   void SetUp() override { dir_ = testing::make_temp_dir("analyze"); }
-  void TearDown() override { if (!std::getenv("KEEP")) std::filesystem::remove_all(dir_); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
   std::string write_frame(const std::string& name, const std::vector<int>& blocked, bool colour = false) {
     const vision::RegionGrid grid(640, 480, 4, 4);
     cv::Mat f = testing::frame_with_objects_in(grid, blocked, 42);
