@@ -45,7 +45,7 @@ std::vector<cv::Mat> frames() {
 
 PipelineConfig config_in(const std::string& dir, bool lock_step) { return testing::pipeline_test_config(dir, lock_step); }
 
-// Every line parses, the file ends with a newline; returns the seqs.
+// Every line parses, the file ends with a newline; returns the frame records' seqs.
 std::vector<std::uint64_t> jsonl_seqs(const std::string& path) {
   std::ifstream in(path);
   const std::string text((std::istreambuf_iterator<char>(in)), {});
@@ -53,7 +53,12 @@ std::vector<std::uint64_t> jsonl_seqs(const std::string& path) {
   if (text.empty()) return seqs;
   EXPECT_EQ(text.back(), '\n');
   std::istringstream lines(text);
-  for (std::string line; std::getline(lines, line);) seqs.push_back(nlohmann::json::parse(line)["seq"].get<std::uint64_t>());
+  for (std::string line; std::getline(lines, line);) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    // An event line (the link going stale while the run stops) carries the
+    // seq of the plan it concerns, not a frame of its own.
+    if (!j.contains("event")) seqs.push_back(j["seq"].get<std::uint64_t>());
+  }
   return seqs;
 }
 

@@ -54,10 +54,16 @@ PipelineConfig test_config(const std::string& dir, bool lock_step) {
   return c;
 }
 
+// The frame records of a JSONL file. Flight event lines ({"event": "stale", ...})
+// sit between them whenever the plans stop for the stale timeout, which a
+// loaded machine can cause in any live run; they are skipped.
 std::vector<nlohmann::json> read_jsonl(const std::string& path) {
   std::vector<nlohmann::json> out;
   std::ifstream in(path);
-  for (std::string line; std::getline(in, line);) out.push_back(nlohmann::json::parse(line));
+  for (std::string line; std::getline(in, line);) {
+    nlohmann::json j = nlohmann::json::parse(line);
+    if (!j.contains("event")) out.push_back(std::move(j));
+  }
   return out;
 }
 
