@@ -253,6 +253,11 @@ void MavlinkVehicle::handle(const mavlink::Frame& f, std::int64_t now_ns) {
 }
 
 void MavlinkVehicle::fly(pipeline::PlanInbox& inbox, pipeline::TelemetryWriter::Producer* telemetry) {
+  // The setpoint stream is what PX4 times (OFFBOARD is left after 0.5 s
+  // without one), and the receive thread started next inherits the
+  // priority: the vehicle state it publishes is what every setpoint is
+  // computed from.
+  realtime_ = pipeline::enter_realtime(pipeline_);
   stop_receiving_.store(false);
   receiver_ = std::thread([this] { receive_loop(); });
   struct JoinReceiver {
@@ -475,6 +480,9 @@ void MavlinkVehicle::report(pipeline::ControlStats& out) const {
   out.escapes = escapes_;
   out.final_mode = final_mode_;
   out.final_region = final_region_;
+  out.realtime_scheduling = realtime_.sched_fifo;
+  out.memory_locked = realtime_.memory_locked;
+  out.scheduling_note = realtime_.note;
   out.final_state.vec.segment<3>(dynamics::State::kPosition) = final_pose_.p_world_m;
   out.final_state.vec.segment<3>(dynamics::State::kVelocity) = final_pose_.v_world_m_s;
   out.final_state.vec.segment<3>(dynamics::State::kEuler) = final_pose_.euler_rad;

@@ -206,6 +206,8 @@ std::string summary_text(const RunResult& r) {
                    l.final_autopilot_mode.empty() ? "-" : l.final_autopilot_mode, l.setpoints_sent,
                    l.hold_setpoints_sent, l.obstacle_messages_sent, l.heartbeats_sent, l.states_received,
                    l.heartbeats_received, l.link_losses, l.max_state_gap_s);
+    fmt::format_to(out, "  setpoint stream: {}{}{}\n", c.realtime_scheduling ? "SCHED_FIFO" : "normal scheduling",
+                   c.memory_locked ? ", memory locked" : "", c.scheduling_note.empty() ? "" : " (" + c.scheduling_note + ")");
     if (l.arrival_to_setpoint.count() > 0) {
       fmt::format_to(out, "  arrival>setpoint p50 {:.1f} us p99 {:.1f} us max {:.1f} us ({} plans)\n",
                      l.arrival_to_setpoint.percentile_us(0.5), l.arrival_to_setpoint.percentile_us(0.99),

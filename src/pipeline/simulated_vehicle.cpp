@@ -1,16 +1,11 @@
 #include "tgboa/pipeline/simulated_vehicle.hpp"
 
-#include <pthread.h>
-#include <sched.h>
-#include <sys/mman.h>
-
-#include <cerrno>
 #include <cmath>
-#include <cstring>
 
 #include "tgboa/core/clock.hpp"
 #include "tgboa/core/pacer.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/pipeline/realtime.hpp"
 
 namespace tgboa::pipeline {
 
@@ -23,28 +18,6 @@ VehicleSnapshot initial_snapshot(const dynamics::SimulationParams& simulation) {
   VehicleSnapshot v;
   v.p_world_m = {simulation.initial_position_m[0], simulation.initial_position_m[1], simulation.initial_position_m[2]};
   return v;
-}
-
-void try_realtime(const PipelineParams& p, ControlStats& stats) {
-  std::string note;
-  if (p.lock_memory) {
-    if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
-      stats.memory_locked = true;
-    } else {
-      note += std::string("mlockall not permitted (") + std::strerror(errno) + ")";
-    }
-  }
-  if (p.realtime_priority > 0) {
-    sched_param sp{};
-    sp.sched_priority = p.realtime_priority;
-    const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
-    if (rc == 0) {
-      stats.realtime_scheduling = true;
-    } else {
-      note += std::string(note.empty() ? "" : "; ") + "SCHED_FIFO not permitted (" + std::strerror(rc) + ")";
-    }
-  }
-  stats.scheduling_note = note;
 }
 
 }  // namespace
@@ -90,7 +63,10 @@ void SimulatedVehicle::fly(PlanInbox& inbox, TelemetryWriter::Producer* telemetr
 // immediate catch-up steps (the next deadline is already due), so physics
 // never drifts from real time.
 void SimulatedVehicle::fly_live(PlanInbox& inbox, ControlLoop& loop) {
-  try_realtime(pipeline_, stats_);
+  const RealtimeScheduling rt = enter_realtime(pipeline_);
+  stats_.realtime_scheduling = rt.sched_fifo;
+  stats_.memory_locked = rt.memory_locked;
+  stats_.scheduling_note = rt.note;
   core::Pacer pacer(pipeline_.control_rate_hz);
   const std::int64_t period_ns = pacer.period_ns();
   const auto stale_ns = static_cast<std::int64_t>(pipeline_.stale_timeout_ms * 1e6);

@@ -5,6 +5,8 @@
 // to holds when the vehicle state stops, and ignore frames that are not the
 // autopilot's. Every wait is bounded.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <sys/stat.h>
@@ -12,9 +14,12 @@
 #include <atomic>
 #include <chrono>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <limits>
 #include <mutex>
 #include <random>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -160,8 +165,13 @@ class TestAutopilot {
 // The vehicle flown by a thread from a mailbox the test fills.
 class FlyingVehicle {
  public:
-  FlyingVehicle(const std::string& url, MavlinkParams params = {}) : mailbox_(64, core::FullPolicy::kDropNewest) {
+  // The test process keeps normal scheduling and unlocked memory unless a
+  // test asks (realtime_priority > 0): mlockall would pin a sanitizer's shadow.
+  FlyingVehicle(const std::string& url, MavlinkParams params = {}, int realtime_priority = 0)
+      : mailbox_(64, core::FullPolicy::kDropNewest) {
     config_.reference.cruise_speed_m_s = 2.0;
+    config_.pipeline.realtime_priority = realtime_priority;
+    config_.pipeline.lock_memory = false;
     vehicle_ = std::make_unique<MavlinkVehicle>(mavlink::open_link(url), url, params, config_);
     thread_ = std::thread([this] {
       pipeline::PlanInbox inbox(mailbox_, abort_);
@@ -287,6 +297,70 @@ TEST(MavlinkVehicle, StreamsFromTheStartHoldsUntilOffboardThenFliesAndHoldsWhenT
   EXPECT_EQ(stats.link.arrival_to_setpoint.count(), 3u);
   EXPECT_EQ(stats.plans_received, 3u);
   EXPECT_EQ(stats.link.rx_bad_crc, 0u);
+}
+
+// The scheduling policy and priority of each thread of this process
+// (/proc/self/task/*/stat: fields 40 and 41, rt_priority and policy).
+std::vector<std::pair<int, int>> thread_policies() {
+  std::vector<std::pair<int, int>> out;
+  for (const auto& task : std::filesystem::directory_iterator("/proc/self/task")) {
+    std::ifstream in(task.path() / "stat");
+    const std::string stat((std::istreambuf_iterator<char>(in)), {});
+    const std::size_t close = stat.rfind(')');  // the name may hold spaces
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 2));
+    std::vector<std::string> f{std::istream_iterator<std::string>(fields), {}};
+    // f[0] is field 3 (state): field N is f[N - 3].
+    if (f.size() < 39) continue;
+    out.emplace_back(std::stoi(f[40 - 3]), std::stoi(f[41 - 3]));
+  }
+  return out;
+}
+
+bool sched_fifo_permitted() {
+  bool ok = false;
+  std::thread probe([&] {
+    sched_param sp{};
+    sp.sched_priority = 1;
+    ok = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp) == 0;
+  });
+  probe.join();
+  return ok;
+}
+
+// PX4 times the setpoint stream (OFFBOARD is left after 0.5 s without one):
+// fly() runs SCHED_FIFO at pipeline.realtime_priority, and so does the
+// receive thread it starts, whose states every setpoint is computed from.
+TEST(MavlinkVehicle, TheSetpointStreamAndItsReceiverRunSchedFifoWherePermitted) {
+  const bool permitted = sched_fifo_permitted();
+  for (const int priority : {0, 23}) {
+    TestAutopilot ap;
+    FlyingVehicle v(ap.url(), {}, priority);
+    ASSERT_TRUE(ap.wait_for([&] { return ap.setpoints_.size() >= 3; }));
+    int fifo_threads = 0;
+    for (const auto& [rt_priority, policy] : thread_policies()) {
+      if (policy == SCHED_FIFO) {
+        ++fifo_threads;
+        EXPECT_EQ(rt_priority, priority);
+      }
+    }
+    v.stop();
+    EXPECT_EQ(v.error_, "");
+    pipeline::ControlStats stats;
+    v.vehicle().report(stats);
+    EXPECT_FALSE(stats.memory_locked);
+    if (priority == 0 || !permitted) {
+      EXPECT_EQ(fifo_threads, 0) << "priority " << priority;
+      EXPECT_FALSE(stats.realtime_scheduling);
+      if (priority > 0) {
+        EXPECT_NE(stats.scheduling_note.find("SCHED_FIFO not permitted"), std::string::npos);
+      }
+    } else {
+      EXPECT_EQ(fifo_threads, 2) << "the setpoint thread and the receive thread";
+      EXPECT_TRUE(stats.realtime_scheduling);
+      EXPECT_EQ(stats.scheduling_note, "");
+    }
+  }
 }
 
 // vision.horizon: attitude asks the vehicle for its roll and pitch when a

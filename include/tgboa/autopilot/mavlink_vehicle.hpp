@@ -54,6 +54,7 @@
 #include "tgboa/mavlink/link.hpp"
 #include "tgboa/mavlink/signing.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/pipeline/realtime.hpp"
 #include "tgboa/pipeline/vehicle.hpp"
 
 namespace tgboa::autopilot {
@@ -143,6 +144,7 @@ class MavlinkVehicle final : public pipeline::Vehicle {
   std::string final_link_ = "never";  // the link's state when fly() returned
   int final_region_ = 0;
   Pose final_pose_;
+  pipeline::RealtimeScheduling realtime_;  // what fly() was granted
 
   // For progress_note() (any thread).
   std::atomic<int> progress_link_{0};  // 0 never, 1 ok, 2 lost

@@ -62,7 +62,7 @@ struct PipelineParams {
     v.integer("max_height_px", max_height_px, {16, 8192}, "px", "Frame buffers are reserved for frames up to this height");
     v.real("control_rate_hz", control_rate_hz, {50.0, 10000.0}, "Hz", "Controller and physics rate (paper model: 1 kHz)");
     v.integer("realtime_priority", realtime_priority, {0, 99}, "",
-              "SCHED_FIFO priority of the control thread where permitted; 0 keeps normal scheduling");
+              "SCHED_FIFO priority of the vehicle's loop where permitted (the simulated 1 kHz controller; with --mavlink the setpoint stream and its receive thread); 0 keeps normal scheduling");
     v.integer("lock_step_stage_nice", lock_step_stage_nice, {0, 19}, "",
               "Lock-step runs from a file or a simulated world (tgboa replay --fast, tgboa demo): nice value of the "
               "binarize, label, correlate and plan threads, so the decoder's threads run first when both want a "
