@@ -480,9 +480,7 @@ void MavlinkVehicle::report(pipeline::ControlStats& out) const {
   out.escapes = escapes_;
   out.final_mode = final_mode_;
   out.final_region = final_region_;
-  out.realtime_scheduling = realtime_.sched_fifo;
-  out.memory_locked = realtime_.memory_locked;
-  out.scheduling_note = realtime_.note;
+  out.scheduling = realtime_;
   out.final_state.vec.segment<3>(dynamics::State::kPosition) = final_pose_.p_world_m;
   out.final_state.vec.segment<3>(dynamics::State::kVelocity) = final_pose_.v_world_m_s;
   out.final_state.vec.segment<3>(dynamics::State::kEuler) = final_pose_.euler_rad;

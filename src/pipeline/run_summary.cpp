@@ -80,9 +80,9 @@ nlohmann::json summary_json(const RunResult& r) {
   if (!r.lock_step) {
     j["control"]["wake_lateness_us"] = histogram_json(c.wake_lateness);
     j["control"]["overruns"] = c.overruns;
-    j["control"]["sched_fifo"] = c.realtime_scheduling;
-    j["control"]["mlockall"] = c.memory_locked;
-    if (!c.scheduling_note.empty()) j["control"]["scheduling_note"] = c.scheduling_note;
+    j["control"]["sched_fifo"] = c.scheduling.sched_fifo;
+    j["control"]["mlockall"] = c.scheduling.memory_locked;
+    if (!c.scheduling.note.empty()) j["control"]["scheduling_note"] = c.scheduling.note;
   }
   if (c.link.present) {
     const VehicleLinkReport& l = c.link;
@@ -184,8 +184,8 @@ std::string summary_text(const RunResult& r) {
   if (!r.lock_step && c.wake_lateness.count() > 0) {
     fmt::format_to(out, "control: {} steps, wake-up lateness p50 {:.1f} us p99 {:.1f} us max {:.1f} us, {} overruns{}{}\n",
                    c.steps, c.wake_lateness.percentile_us(0.5), c.wake_lateness.percentile_us(0.99),
-                   c.wake_lateness.max_us(), c.overruns, c.realtime_scheduling ? ", SCHED_FIFO" : "",
-                   c.scheduling_note.empty() ? "" : " (" + c.scheduling_note + ")");
+                   c.wake_lateness.max_us(), c.overruns, c.scheduling.sched_fifo ? ", SCHED_FIFO" : "",
+                   c.scheduling.note.empty() ? "" : " (" + c.scheduling.note + ")");
   } else if (!c.link.present) {  // a real autopilot: no simulated control steps to report
     fmt::format_to(out, "control: {} steps ({:.2f} s simulated)\n", c.steps, c.simulated_s);
   }
@@ -206,8 +206,8 @@ std::string summary_text(const RunResult& r) {
                    l.final_autopilot_mode.empty() ? "-" : l.final_autopilot_mode, l.setpoints_sent,
                    l.hold_setpoints_sent, l.obstacle_messages_sent, l.heartbeats_sent, l.states_received,
                    l.heartbeats_received, l.link_losses, l.max_state_gap_s);
-    fmt::format_to(out, "  setpoint stream: {}{}{}\n", c.realtime_scheduling ? "SCHED_FIFO" : "normal scheduling",
-                   c.memory_locked ? ", memory locked" : "", c.scheduling_note.empty() ? "" : " (" + c.scheduling_note + ")");
+    fmt::format_to(out, "  setpoint stream: {}{}{}\n", c.scheduling.sched_fifo ? "SCHED_FIFO" : "normal scheduling",
+                   c.scheduling.memory_locked ? ", memory locked" : "", c.scheduling.note.empty() ? "" : " (" + c.scheduling.note + ")");
     if (l.arrival_to_setpoint.count() > 0) {
       fmt::format_to(out, "  arrival>setpoint p50 {:.1f} us p99 {:.1f} us max {:.1f} us ({} plans)\n",
                      l.arrival_to_setpoint.percentile_us(0.5), l.arrival_to_setpoint.percentile_us(0.99),

@@ -63,10 +63,7 @@ void SimulatedVehicle::fly(PlanInbox& inbox, TelemetryWriter::Producer* telemetr
 // immediate catch-up steps (the next deadline is already due), so physics
 // never drifts from real time.
 void SimulatedVehicle::fly_live(PlanInbox& inbox, ControlLoop& loop) {
-  const RealtimeScheduling rt = enter_realtime(pipeline_);
-  stats_.realtime_scheduling = rt.sched_fifo;
-  stats_.memory_locked = rt.memory_locked;
-  stats_.scheduling_note = rt.note;
+  stats_.scheduling = enter_realtime(pipeline_);
   core::Pacer pacer(pipeline_.control_rate_hz);
   const std::int64_t period_ns = pacer.period_ns();
   const auto stale_ns = static_cast<std::int64_t>(pipeline_.stale_timeout_ms * 1e6);

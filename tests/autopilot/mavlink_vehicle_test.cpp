@@ -348,17 +348,17 @@ TEST(MavlinkVehicle, TheSetpointStreamAndItsReceiverRunSchedFifoWherePermitted) 
     EXPECT_EQ(v.error_, "");
     pipeline::ControlStats stats;
     v.vehicle().report(stats);
-    EXPECT_FALSE(stats.memory_locked);
+    EXPECT_FALSE(stats.scheduling.memory_locked);
     if (priority == 0 || !permitted) {
       EXPECT_EQ(fifo_threads, 0) << "priority " << priority;
-      EXPECT_FALSE(stats.realtime_scheduling);
+      EXPECT_FALSE(stats.scheduling.sched_fifo);
       if (priority > 0) {
-        EXPECT_NE(stats.scheduling_note.find("SCHED_FIFO not permitted"), std::string::npos);
+        EXPECT_NE(stats.scheduling.note.find("SCHED_FIFO not permitted"), std::string::npos);
       }
     } else {
       EXPECT_EQ(fifo_threads, 2) << "the setpoint thread and the receive thread";
-      EXPECT_TRUE(stats.realtime_scheduling);
-      EXPECT_EQ(stats.scheduling_note, "");
+      EXPECT_TRUE(stats.scheduling.sched_fifo);
+      EXPECT_EQ(stats.scheduling.note, "");
     }
   }
 }

@@ -23,6 +23,7 @@
 #include "tgboa/core/spsc_ring.hpp"
 #include "tgboa/dynamics/state.hpp"
 #include "tgboa/pipeline/plan_message.hpp"
+#include "tgboa/pipeline/realtime.hpp"
 #include "tgboa/pipeline/telemetry_writer.hpp"
 #include "tgboa/pipeline/vehicle_feedback.hpp"
 
@@ -83,9 +84,7 @@ struct ControlStats {
   std::uint64_t saturated_steps = 0;
   double peak_tilt_rad = 0.0;
   double simulated_s = 0.0;
-  bool realtime_scheduling = false;
-  bool memory_locked = false;
-  std::string scheduling_note;
+  RealtimeScheduling scheduling;  // what the vehicle's own loop was granted (live only)
   dynamics::State final_state;
   std::string final_mode;
   int final_region = 0;
