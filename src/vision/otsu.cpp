@@ -121,9 +121,7 @@ int median_level(const Histogram& h) noexcept {
 namespace {
 // Counts in four interleaved tables: a ground row repeats its levels, and
 // with one table the increments of equal neighbours would serialise on
-// store-to-load forwarding. Count is the tables' type: 16 bits keep the four
-// at 2 KiB for a row's counts (at most 65535 per table before take()).
-template <class Count>
+// store-to-load forwarding.
 class Counts {
  public:
   void add(const std::uint8_t* p, int n) noexcept {
@@ -154,7 +152,7 @@ class Counts {
   }
 
  private:
-  alignas(64) std::array<std::array<Count, 256>, 4> t_{};
+  alignas(64) std::array<std::array<std::uint32_t, 256>, 4> t_{};
 };
 
 // The ground columns of a row whose sky is `sky` (a prefix, a suffix, all or
@@ -222,51 +220,47 @@ HorizonLine Binarizer::horizon_line(int width_px, int height_px, const CameraAtt
 }
 
 template <class GroundColumns>
-void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows, Histogram& band_histogram,
+void Binarizer::row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows,
                                   GroundColumns&& ground) const noexcept {
-  // A row's counts in 16-bit tables: a table counts at most kChunkPx / 4 + 3
-  // pixels before they are taken into h.
-  constexpr int kChunkPx = 4 * 65532;
-  Counts<std::uint16_t> sub;
-  Histogram h{};
-  band_histogram.fill(0);
-  for (int y = 0; y < band.height_px; ++y) {
+  for (int y = 0; y < band.height_px;) {
     const HorizonLine::Span columns = ground(y_begin + y);
     const int width = columns.end - columns.begin;
+    // Four rows whose ground is the same columns (every row below a level
+    // horizon) are searched together.
+    if (width > 0 && y + 4 <= band.height_px) {
+      bool same = true;
+      for (int k = 1; k < 4 && same; ++k) {
+        const HorizonLine::Span c = ground(y_begin + y + k);
+        same = c.begin == columns.begin && c.end == columns.end;
+      }
+      if (same) {
+        const std::uint8_t* p[4];
+        for (int k = 0; k < 4; ++k) p[k] = band.row(y + k) + columns.begin;
+        detail::MedianMad m[4];
+        detail::median_and_mad4(p, static_cast<std::size_t>(width), m);
+        for (int k = 0; k < 4; ++k) {
+          set_bounds(m[k].median_level, m[k].mad_levels, static_cast<std::size_t>(y_begin + y + k), rows);
+        }
+        y += 4;
+        continue;
+      }
+    }
     const auto row = static_cast<std::size_t>(y_begin + y);
     if (width <= 0) {  // no ground in this row: its bounds are never read
       rows.lo[row] = 0;
       rows.hi[row] = 255;
-      continue;
+    } else {
+      const detail::MedianMad m =
+          detail::median_and_mad(band.row(y) + columns.begin, static_cast<std::size_t>(width));
+      set_bounds(m.median_level, m.mad_levels, row, rows);
     }
-    const std::uint8_t* p = band.row(y) + columns.begin;
-    // h is this row's: set by the first chunk, added to by the others.
-    for (int x0 = 0; x0 < width; x0 += kChunkPx) {
-      sub.add(p + x0, std::min(width, x0 + kChunkPx) - x0);
-      sub.take(h, x0 != 0);
-    }
-    for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
-    set_bounds(h, static_cast<std::uint32_t>(width), row, rows);
+    ++y;
   }
 }
 
-void Binarizer::set_bounds(const std::array<std::uint32_t, 256>& h, std::uint32_t n, std::size_t line,
-                           RowBounds& rows) const noexcept {
+void Binarizer::set_bounds(int median, int mad, std::size_t line, RowBounds& rows) const noexcept {
   const bool below = ground_polarity_ != Polarity::kBright;  // darker than the line is an object
   const bool above = ground_polarity_ != Polarity::kDark;    // brighter than the line is an object
-  // The median: the lowest level with at least half the line at or below it.
-  const std::uint32_t half = (n + 1) / 2;
-  int median = 0;
-  for (std::uint32_t seen = h[0]; seen < half; seen += h[static_cast<std::size_t>(++median)]) {
-  }
-  // The median absolute deviation: the smallest d with at least half the
-  // line within [median - d, median + d].
-  int mad = 0;
-  for (std::uint32_t within = h[static_cast<std::size_t>(median)]; within < half;) {
-    ++mad;
-    if (median - mad >= 0) within += h[static_cast<std::size_t>(median - mad)];
-    if (median + mad <= 255) within += h[static_cast<std::size_t>(median + mad)];
-  }
   const int d = std::max(row_median_floor_levels_,
                          static_cast<int>(std::lround(row_median_k_ * 1.4826 * static_cast<double>(mad))));
   rows.lo[line] = static_cast<std::uint8_t>(below ? std::max(median - d, 0) : 0);
@@ -341,7 +335,19 @@ void Binarizer::line_median_bounds(const core::GrayView& gray, const HorizonLine
       continue;
     }
     for (std::size_t i = 0; i < h.size(); ++i) band_histogram[i] += h[i];
-    set_bounds(h, n, l, rows);
+    // The median and the MAD as detail::median_and_mad defines them, walked
+    // up this line's counts.
+    const std::uint32_t half = (n + 1) / 2;
+    int median = 0;
+    for (std::uint32_t seen = h[0]; seen < half; seen += h[static_cast<std::size_t>(++median)]) {
+    }
+    int mad = 0;
+    for (std::uint32_t within = h[static_cast<std::size_t>(median)]; within < half;) {
+      ++mad;
+      if (median - mad >= 0) within += h[static_cast<std::size_t>(median - mad)];
+      if (median + mad <= 255) within += h[static_cast<std::size_t>(median + mad)];
+    }
+    set_bounds(median, mad, l, rows);
   }
 }
 
@@ -351,10 +357,10 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   return decide(gray, rows, nullptr);
 }
 
-bool Binarizer::sky_seen(bool both_bands) noexcept {
+bool Binarizer::sky_seen(bool both_bands, int ground_median_level) noexcept {
   bool seen = both_bands;
   if (sky_contrast_levels_ > 0 && seen) {
-    const double contrast = median_level(histogram_) - median_level(ground_histogram_);
+    const double contrast = median_level(histogram_) - ground_median_level;
     sky_contrast_average_ = std::isnan(sky_contrast_average_)
                                 ? contrast
                                 : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
@@ -392,10 +398,12 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   // objects" and is never looked at (its rows do not exist).
   const core::GrayView sky{gray.data, gray.width_px, split, gray.stride_bytes};
   const core::GrayView ground{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes};
+  const bool both_bands = sky.height_px > 0 && ground.height_px > 0;
   compute_histogram(sky, histogram_);
-  // The row medians read the ground band anyway, and their histograms add up
-  // to the band's, which the sky test needs: when the last frame was split,
-  // they are made first and give the band's histogram.
+  // A ground thresholded row by row needs no histogram: the sky test needs
+  // only its median, and the one-image path (the test failed) counts it
+  // then. When the last frame was split, the rows and that median are made
+  // first; otherwise the histogram, for the test, and the rows after it.
   const bool row_median = ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0;
   const auto row_bounds = [&] {
     const auto height = static_cast<std::size_t>(gray.height_px);
@@ -404,49 +412,59 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
       rows.hi.resize(height);
     }
     rows.line_of_column.clear();  // the lines are the rows
-    row_median_bounds(ground, split, rows, ground_histogram_,
-                      [w = gray.width_px](int) { return HorizonLine::Span{0, w}; });
+    row_median_bounds(ground, split, rows, [w = gray.width_px](int) { return HorizonLine::Span{0, w}; });
   };
   const bool rows_first = row_median && expect_split_;
+  const bool sky_test = sky_contrast_levels_ > 0 && both_bands;
+  bool ground_counted = false;
+  int ground_median = 0;
   if (rows_first) {
     row_bounds();
+    if (sky_test) ground_median = detail::median_level(ground);
   } else {
     compute_histogram(ground, ground_histogram_);
+    ground_counted = true;
+    ground_median = median_level(ground_histogram_);
   }
-  BinarizeDecision d = decide_bands(sky.height_px > 0 && ground.height_px > 0, row_median, rows);
+  BinarizeDecision d = decide_bands(both_bands, row_median, ground_median, rows, [&] {
+    if (!ground_counted) compute_histogram(ground, ground_histogram_);
+  });
   if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
   d.split_row_px = split;
-  // The same band histogram again, with the rows.
   if (row_median && !rows_first) row_bounds();
   return d;
 }
 
-BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, RowBounds& rows) noexcept {
+template <class CountGround>
+BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, int ground_median_level, RowBounds& rows,
+                                         CountGround&& count_ground) noexcept {
   BinarizeDecision d;
-  if (!sky_seen(both_bands) && sky_contrast_levels_ > 0) {
+  if (!sky_seen(both_bands, ground_median_level) && sky_contrast_levels_ > 0) {
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
+    count_ground();
     for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
     set_first_band(d, decide_band(histogram_, polarity_, min_contrast_levels_));
     return d;
   }
   set_first_band(d, decide_band(histogram_, sky_polarity_, sky_min_contrast_levels_));
   d.split_row_px = 0;  // split: the caller says where
-  d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
   if (row_median) {
+    // Each line is its own threshold: the band has no Otsu split, no
+    // contrast floor, and its pixels are not in histogram().
     d.ground.fill = BinarizeDecision::Fill::kRows;
-    d.ground.dark = false;
     d.rows = &rows;
+    return d;
   }
+  d.ground = decide_band(ground_histogram_, ground_polarity_, min_contrast_levels_);
   for (std::size_t i = 0; i < histogram_.size(); ++i) histogram_[i] += ground_histogram_[i];
   return d;
 }
 
-
 BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds& rows,
                                           const HorizonLine& line) noexcept {
   const int w = gray.width_px;
-  Counts<std::uint32_t> sky_counts;
+  Counts sky_counts;
   std::uint64_t sky_px = 0;
   std::uint64_t ground_px = 0;
   for (int y = 0; y < gray.height_px; ++y) {
@@ -456,8 +474,9 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
     ground_px += static_cast<std::uint64_t>(w - (span.end - span.begin));
   }
   sky_counts.take(histogram_, false);
-  // The row medians read the ground anyway and give its histogram; made
-  // whatever the sky test says (this path has no previous frame to guess from).
+  // The ground's histogram, for the sky test: the line medians count it
+  // anyway, made whatever the test says (this path has no previous frame to
+  // guess from).
   const bool row_median = ground_threshold_ == GroundThreshold::kRowMedian && ground_px > 0;
   if (row_median) {
     const auto height = static_cast<std::size_t>(gray.height_px);
@@ -465,22 +484,23 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
       rows.lo.resize(height);
       rows.hi.resize(height);
     }
-    if (w <= 65535) {
-      line_median_bounds(gray, line, rows, ground_histogram_);
-    } else {  // too wide for a line's 16-bit counts: row by row
-      rows.line_of_column.clear();
-      row_median_bounds(gray, 0, rows, ground_histogram_,
-                        [&line, w](int y) { return ground_of(line.sky_span(y, w), w); });
-    }
+  }
+  if (row_median && w <= 65535) {
+    line_median_bounds(gray, line, rows, ground_histogram_);
   } else {
-    Counts<std::uint32_t> ground_counts;
+    Counts ground_counts;
     for (int y = 0; y < gray.height_px; ++y) {
       const HorizonLine::Span g = ground_of(line.sky_span(y, w), w);
       ground_counts.add(gray.row(y) + g.begin, g.end - g.begin);
     }
     ground_counts.take(ground_histogram_, false);
+    if (row_median) {  // too wide for a line's 16-bit counts: row by row
+      rows.line_of_column.clear();
+      row_median_bounds(gray, 0, rows, [&line, w](int y) { return ground_of(line.sky_span(y, w), w); });
+    }
   }
-  BinarizeDecision d = decide_bands(sky_px > 0 && ground_px > 0, row_median, rows);
+  BinarizeDecision d =
+      decide_bands(sky_px > 0 && ground_px > 0, row_median, median_level(ground_histogram_), rows, [] {});
   if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
   d.split_row_px = BinarizeDecision::kTilted;
   d.horizon = line;

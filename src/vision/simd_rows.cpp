@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cstdlib>
 #include <cstring>
 
 #undef HWY_TARGET_INCLUDE
@@ -246,6 +247,149 @@ void HistogramImpl(const core::GrayView& gray, Histogram& out) {
   }
 }
 
+// A pixel as CountAbove() compares it: itself, or with kDeviation its
+// distance from m.
+template <bool kDeviation, class D, class V>
+HWY_INLINE V Compared(D /*d*/, V v, V vm) {
+  if constexpr (kDeviation) return hn::Or(hn::SaturatedSub(v, vm), hn::SaturatedSub(vm, v));
+  return v;
+}
+
+template <bool kDeviation>
+HWY_INLINE std::size_t ScalarAbove(const std::uint8_t* p, std::size_t x, std::size_t n, std::uint8_t t,
+                                   std::uint8_t m) {
+  std::size_t count = 0;
+  for (; x < n; ++x) {
+    const int v = kDeviation ? std::abs(static_cast<int>(p[x]) - static_cast<int>(m)) : p[x];
+    count += v > t ? 1U : 0U;
+  }
+  return count;
+}
+
+// How many of p[0..n) are above t; with kDeviation, how many are more than t
+// from m (|p - m| > t).
+template <bool kDeviation>
+HWY_INLINE std::size_t CountAbove(const std::uint8_t* HWY_RESTRICT p, std::size_t n, std::uint8_t t,
+                                  std::uint8_t m) {
+  const hn::ScalableTag<std::uint8_t> d;
+  const hn::Repartition<std::uint64_t, decltype(d)> d64;
+  const std::size_t lanes = hn::Lanes(d);
+  const auto vt = hn::Set(d, t);
+  const auto vm = hn::Set(d, m);
+  std::size_t x = 0;
+  std::size_t count = 0;
+  while (x + lanes <= n) {
+    // Each lane counts in a byte: at most 255 vectors between two sums.
+    const std::size_t end = x + std::min((n - x) / lanes, std::size_t{255}) * lanes;
+    auto counts = hn::Zero(d);
+    for (; x < end; x += lanes) {
+      const auto v = Compared<kDeviation>(d, hn::LoadU(d, p + x), vm);
+      counts = hn::Sub(counts, hn::VecFromMask(d, hn::Gt(v, vt)));  // a true lane is 0xFF: minus one
+    }
+    count += static_cast<std::size_t>(hn::GetLane(hn::SumOfLanes(d64, hn::SumsOf8(counts))));
+  }
+  return count + ScalarAbove<kDeviation>(p, x, n, t, m);
+}
+
+// CountAbove() of four rows n pixels long in one pass, each against its own
+// t (and m): four independent chains, where one row's passes would wait on
+// each other's sums and on the search's branch in turn. (Four named vectors,
+// not an array: SVE's vectors have no size to make one of.)
+template <bool kDeviation>
+HWY_INLINE void CountAbove4(const std::uint8_t* const* HWY_RESTRICT p, std::size_t n, const std::uint8_t* t,
+                            const std::uint8_t* m, std::size_t* above) {
+  const hn::ScalableTag<std::uint8_t> d;
+  const hn::Repartition<std::uint64_t, decltype(d)> d64;
+  const std::size_t lanes = hn::Lanes(d);
+  const auto t0 = hn::Set(d, t[0]);
+  const auto t1 = hn::Set(d, t[1]);
+  const auto t2 = hn::Set(d, t[2]);
+  const auto t3 = hn::Set(d, t[3]);
+  const auto m0 = hn::Set(d, m[0]);
+  const auto m1 = hn::Set(d, m[1]);
+  const auto m2 = hn::Set(d, m[2]);
+  const auto m3 = hn::Set(d, m[3]);
+  const auto sum = [&](auto counts) {
+    return static_cast<std::size_t>(hn::GetLane(hn::SumOfLanes(d64, hn::SumsOf8(counts))));
+  };
+  std::size_t x = 0;
+  for (int r = 0; r < 4; ++r) above[r] = 0;
+  while (x + lanes <= n) {
+    const std::size_t end = x + std::min((n - x) / lanes, std::size_t{255}) * lanes;
+    auto c0 = hn::Zero(d);
+    auto c1 = hn::Zero(d);
+    auto c2 = hn::Zero(d);
+    auto c3 = hn::Zero(d);
+    for (; x < end; x += lanes) {
+      c0 = hn::Sub(c0, hn::VecFromMask(d, hn::Gt(Compared<kDeviation>(d, hn::LoadU(d, p[0] + x), m0), t0)));
+      c1 = hn::Sub(c1, hn::VecFromMask(d, hn::Gt(Compared<kDeviation>(d, hn::LoadU(d, p[1] + x), m1), t1)));
+      c2 = hn::Sub(c2, hn::VecFromMask(d, hn::Gt(Compared<kDeviation>(d, hn::LoadU(d, p[2] + x), m2), t2)));
+      c3 = hn::Sub(c3, hn::VecFromMask(d, hn::Gt(Compared<kDeviation>(d, hn::LoadU(d, p[3] + x), m3), t3)));
+    }
+    above[0] += sum(c0);
+    above[1] += sum(c1);
+    above[2] += sum(c2);
+    above[3] += sum(c3);
+  }
+  for (int r = 0; r < 4; ++r) above[r] += ScalarAbove<kDeviation>(p[r], x, n, t[r], m[r]);
+}
+
+// The smallest level L with at least `need` of the n counted at or below it,
+// given above(t), the count above t: the answer lies in [L, L + 2 bit - 1]
+// before each step, and one count halves that.
+template <class Above>
+HWY_INLINE int LowestLevelWith(std::size_t n, std::size_t need, Above&& above) {
+  int level = 0;
+  for (int bit = 128; bit > 0; bit >>= 1) {
+    if (n - above(static_cast<std::uint8_t>(level + bit - 1)) < need) level += bit;
+  }
+  return level;
+}
+
+MedianMad MedianAndMad(const std::uint8_t* HWY_RESTRICT p, std::size_t n) {
+  const std::size_t half = (n + 1) / 2;
+  MedianMad out;
+  out.median_level = LowestLevelWith(n, half, [&](std::uint8_t t) { return CountAbove<false>(p, n, t, 0); });
+  const auto median = static_cast<std::uint8_t>(out.median_level);
+  out.mad_levels = LowestLevelWith(n, half, [&](std::uint8_t t) { return CountAbove<true>(p, n, t, median); });
+  return out;
+}
+
+// LowestLevelWith() for four rows at once (each its own m).
+template <bool kDeviation>
+HWY_INLINE void LowestLevels4(const std::uint8_t* const* p, std::size_t n, const std::uint8_t* m,
+                              std::uint8_t* level) {
+  const std::size_t need = (n + 1) / 2;
+  for (int r = 0; r < 4; ++r) level[r] = 0;
+  for (int bit = 128; bit > 0; bit >>= 1) {
+    std::uint8_t t[4];
+    for (int r = 0; r < 4; ++r) t[r] = static_cast<std::uint8_t>(level[r] + bit - 1);
+    std::size_t above[4];
+    CountAbove4<kDeviation>(p, n, t, m, above);
+    for (int r = 0; r < 4; ++r) level[r] = static_cast<std::uint8_t>(level[r] + (n - above[r] < need ? bit : 0));
+  }
+}
+
+void MedianAndMad4(const std::uint8_t* const* HWY_RESTRICT p, std::size_t n, MedianMad* out) {
+  const std::uint8_t none[4] = {0, 0, 0, 0};
+  std::uint8_t median[4];
+  LowestLevels4<false>(p, n, none, median);
+  std::uint8_t mad[4];
+  LowestLevels4<true>(p, n, median, mad);
+  for (int r = 0; r < 4; ++r) out[r] = MedianMad{median[r], mad[r]};
+}
+
+int MedianLevel(const core::GrayView& gray) {
+  if (gray.width_px <= 0 || gray.height_px <= 0) return 0;
+  const auto width = static_cast<std::size_t>(gray.width_px);
+  const std::size_t n = width * static_cast<std::size_t>(gray.height_px);
+  return LowestLevelWith(n, (n + 1) / 2, [&](std::uint8_t t) {
+    std::size_t above = 0;
+    for (int y = 0; y < gray.height_px; ++y) above += CountAbove<false>(gray.row(y), width, t, 0);
+    return above;
+  });
+}
+
 // The exported functions are not noexcept only because Highway 1.0.3's
 // dispatch tables do not take noexcept function types; none of them throws.
 
@@ -263,6 +407,9 @@ HWY_EXPORT(ExtractRunsOutside);
 HWY_EXPORT(ThresholdRows);
 HWY_EXPORT(HistogramImpl);
 HWY_EXPORT(Box3Impl);
+HWY_EXPORT(MedianAndMad);
+HWY_EXPORT(MedianAndMad4);
+HWY_EXPORT(MedianLevel);
 HWY_EXPORT(CompiledTarget);
 
 int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin, RunSink& sink) noexcept {
@@ -286,6 +433,16 @@ void histogram(const core::GrayView& gray, Histogram& out) noexcept {
 void box3_rows(const core::GrayView& src, std::uint8_t* dst, std::size_t dst_stride) noexcept {
   HWY_DYNAMIC_DISPATCH(Box3Impl)(src, dst, dst_stride);
 }
+
+MedianMad median_and_mad(const std::uint8_t* p, std::size_t n) noexcept {
+  return HWY_DYNAMIC_DISPATCH(MedianAndMad)(p, n);
+}
+
+void median_and_mad4(const std::uint8_t* const* rows, std::size_t n, MedianMad* out) noexcept {
+  HWY_DYNAMIC_DISPATCH(MedianAndMad4)(rows, n, out);
+}
+
+int median_level(const core::GrayView& gray) noexcept { return HWY_DYNAMIC_DISPATCH(MedianLevel)(gray); }
 
 std::int64_t compiled_target() noexcept { return HWY_DYNAMIC_DISPATCH(CompiledTarget)(); }
 

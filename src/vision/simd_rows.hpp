@@ -43,6 +43,24 @@ void threshold_rows(const core::GrayView& gray, std::uint8_t t, bool dark, std::
 
 void histogram(const core::GrayView& gray, Histogram& out) noexcept;
 
+// Of p[0..n), n > 0: the median, the lowest level with at least (n + 1) / 2
+// of the pixels at or below it, and the median absolute deviation, the
+// smallest d with at least as many within [median - d, median + d]. Found
+// bit by bit, each bit one vector count of the pixels above a level, instead
+// of a histogram: sixteen passes over a row in L1 cost less than one scalar
+// increment a pixel, the clearing of 256 bins and the walks up them.
+struct MedianMad {
+  int median_level = 0;
+  int mad_levels = 0;
+};
+[[nodiscard]] MedianMad median_and_mad(const std::uint8_t* p, std::size_t n) noexcept;
+// The same for four rows of n pixels each (rows[0..3]) into out[0..3]: the
+// four searches share their passes, which hides each count's latency.
+void median_and_mad4(const std::uint8_t* const* rows, std::size_t n, MedianMad* out) noexcept;
+
+// The median (as above) of every pixel of gray; 0 when it has none.
+[[nodiscard]] int median_level(const core::GrayView& gray) noexcept;
+
 // dst row y = the 3x3 box mean of src around each pixel, rounded to nearest,
 // edges replicated (cv::blur with BORDER_REPLICATE). dst must not overlap src.
 void box3_rows(const core::GrayView& src, std::uint8_t* dst, std::size_t dst_stride) noexcept;

@@ -21,6 +21,7 @@
 #include "tgboa/vision/components.hpp"
 #include "tgboa/vision/gray_view_of.hpp"
 #include "tgboa/vision/otsu.hpp"
+#include "tgboa/vision/simd_targets.hpp"
 #include "vision/opencv_components.hpp"
 
 namespace tgboa::vision {
@@ -291,6 +292,87 @@ TEST(Horizon, TheGroundRowByRowAgainstItsMedianAsOpenCvSortsIt) {
   EXPECT_EQ(cv::countNonZero(our_mask(flat, p, std::nan(""))), 1);  // 125 is out, 110 within the floor
 }
 
+// The row medians and the ground's median for the sky test are counted bit
+// by bit in vectors, not read from a histogram: on every SIMD target, at
+// widths around every vector length and past 255 vectors a row (where a
+// lane's byte count is summed and restarted), rows searched four together
+// and alone, each row's bounds must be
+// those of its median and MAD found by sorting it (std::nth_element), and
+// the sky test must split exactly at the band medians' difference.
+TEST(Horizon, RowMediansAndTheGroundsMedianOnEverySimdTargetAreTheSortedOnes) {
+  const std::vector<SimdTarget> targets = supported_simd_targets();
+  ASSERT_FALSE(targets.empty());
+  const std::vector<int> widths = {1, 2, 3, 7, 15, 16, 17, 31, 32, 33, 63, 64, 65, 127, 129, 640, 1001, 16320, 20000};
+  // Ground rows: uniform, two levels, all 0, all 255, narrow, and skewed
+  // towards 255 with a few 0s (a median at the top, a MAD of 0 or 255).
+  const auto ground_row = [](cv::Mat row, int kind, cv::RNG& rng) {
+    switch (kind) {
+      case 0: rng.fill(row, cv::RNG::UNIFORM, 0, 256); break;
+      case 1: for (int x = 0; x < row.cols; ++x) row.at<std::uint8_t>(0, x) = rng.uniform(0, 2) != 0 ? 255 : 0; break;
+      case 2: row.setTo(cv::Scalar(0)); break;
+      case 3: row.setTo(cv::Scalar(255)); break;
+      case 4: rng.fill(row, cv::RNG::UNIFORM, 97, 104); break;
+      default:
+        for (int x = 0; x < row.cols; ++x) row.at<std::uint8_t>(0, x) = rng.uniform(0, 8) == 0 ? 0 : 250 + rng.uniform(0, 6);
+    }
+  };
+  const auto lower_median = [](std::vector<std::uint8_t> v) {
+    const std::size_t at = (v.size() + 1) / 2 - 1;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(at), v.end());
+    return static_cast<int>(v[at]);
+  };
+  VisionParams p = level_params();
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  p.row_median_k = 1.0;  // d = round(1.4826 MAD): each MAD its own bounds
+  p.row_median_floor_levels = 0;
+  std::size_t sky_tests = 0;
+  for (const SimdTarget& t : targets) {
+    pin_simd_target(t.bit);
+    ASSERT_EQ(active_simd_target().bit, t.bit) << t.name;
+    // Six ground rows are searched four together and two alone, three all
+    // alone; the offset gives each kind of row to both.
+    for (const auto& [band_rows, offset] : std::vector<std::pair<int, int>>{{6, 0}, {6, 3}, {3, 0}, {3, 3}}) {
+      for (const int width : widths) {
+        cv::RNG rng(static_cast<std::uint64_t>(width) * 31 + static_cast<std::uint64_t>(band_rows + offset));
+        cv::Mat g(2 * band_rows, width, CV_8UC1);
+        rng.fill(g.rowRange(0, band_rows), cv::RNG::UNIFORM, 150, 201);
+        for (int y = band_rows; y < 2 * band_rows; ++y) ground_row(g.row(y), (y - band_rows + offset) % 6, rng);
+        const std::string what = std::string(t.name) + " width " + std::to_string(width) + " ground rows " +
+                                 std::to_string(band_rows) + " offset " + std::to_string(offset);
+        p.sky_contrast_levels = 0;
+        Binarizer b(p);
+        RowBounds rows;
+        const BinarizeDecision d = b.decide(gray_view_of(g), rows);
+        ASSERT_EQ(d.split_row_px, band_rows) << what;
+        ASSERT_EQ(d.ground.fill, BinarizeDecision::Fill::kRows) << what;
+        for (int y = band_rows; y < 2 * band_rows; ++y) {
+          std::vector<std::uint8_t> v(g.ptr(y), g.ptr(y) + width);
+          const int median = lower_median(v);
+          for (auto& e : v) e = static_cast<std::uint8_t>(std::abs(e - median));
+          const int mad = lower_median(v);
+          const int dist = static_cast<int>(std::lround(1.4826 * mad));
+          EXPECT_EQ(rows.lo[static_cast<std::size_t>(y)], std::max(median - dist, 0)) << what << " row " << y;
+          EXPECT_EQ(rows.hi[static_cast<std::size_t>(y)], std::min(median + dist, 255)) << what << " row " << y;
+        }
+        // The sky test at the medians' difference splits, one level more
+        // does not; the first frame of a Binarizer makes the rows (and the
+        // ground's median) before the test.
+        const int contrast =
+            band_median(g.rowRange(0, band_rows)) - band_median(g.rowRange(band_rows, 2 * band_rows));
+        if (contrast <= 0) continue;  // a few pixels wide, the ground can be the brighter band
+        ++sky_tests;
+        for (const int levels : {contrast, contrast + 1}) {
+          p.sky_contrast_levels = levels;
+          Binarizer test(p);
+          EXPECT_EQ(test.decide(gray_view_of(g), rows).split_row_px == band_rows, levels == contrast) << what;
+        }
+      }
+    }
+  }
+  pin_simd_target(0);
+  EXPECT_GE(sky_tests, targets.size() * 4 * (widths.size() - 6));  // the narrowest can miss it
+}
+
 TEST(Horizon, WithoutASkyBrighterThanTheGroundTheFrameIsOneImage) {
   VisionParams p = level_params();
   p.ground_threshold = GroundThreshold::kRowMedian;
@@ -334,7 +416,9 @@ TEST(Horizon, WithoutASkyBrighterThanTheGroundTheFrameIsOneImage) {
 
 // The row medians are made before the sky test only when the frame before
 // was split; one Binarizer over frames whose test flips back and forth must
-// decide each as OpenCV does alone, and count its histogram whole.
+// decide each as OpenCV does alone, and count in histogram() what its Otsu
+// splits counted: the whole of a frame decided as one image, the sky band
+// alone of a split one (its ground is thresholded row by row).
 TEST(Horizon, RowMediansAreTheSameWhicheverFrameCameBefore) {
   VisionParams p = level_params();
   p.ground_threshold = GroundThreshold::kRowMedian;
@@ -365,7 +449,8 @@ TEST(Horizon, RowMediansAreTheSameWhicheverFrameCameBefore) {
     const int bins[] = {256};
     const float range[] = {0.0F, 256.0F};
     const float* ranges[] = {range};
-    cv::calcHist(&g, 1, channels, cv::Mat(), hist, 1, bins, ranges);
+    const cv::Mat counted = natural ? g.rowRange(0, 240) : g;
+    cv::calcHist(&counted, 1, channels, cv::Mat(), hist, 1, bins, ranges);
     for (int v = 0; v < 256; ++v) {
       ASSERT_EQ(static_cast<float>(b.histogram()[static_cast<std::size_t>(v)]), hist.at<float>(v))
           << "frame " << i << " level " << v;

@@ -213,10 +213,13 @@ class Binarizer {
   // decision's split_row_px says.)
   [[nodiscard]] int split_row_px(int height_px) const noexcept;
 
-  // Whether the last frame (any band of it) fell below the contrast floor.
+  // Whether the last frame (any band of it that Otsu split) fell below the
+  // contrast floor.
   [[nodiscard]] bool last_low_contrast() const noexcept { return low_contrast_; }
 
-  // The histogram of the last frame (both bands).
+  // The histogram of the pixels the last frame's Otsu splits counted: the
+  // whole frame, or both bands; a ground band thresholded line by line
+  // (Fill::kRows) has no Otsu split and is not in it.
   [[nodiscard]] const Histogram& histogram() const noexcept { return histogram_; }
 
   // Reserves what a tilted horizon's ground lines need in a frame this
@@ -227,34 +230,36 @@ class Binarizer {
   // Otsu, polarity and the contrast rule (floor min_contrast_levels, 0:
   // none) for the pixels counted in h.
   BinarizeDecision::Band decide_band(const Histogram& h, Polarity polarity, int min_contrast_levels) noexcept;
-  // Each row of band (rows y_begin.. of the frame) against its median; the
-  // rows' histograms add up to the band's, which is written to band_histogram
-  // (so the band is read once, not once for the rows and once for Otsu).
+  // Each row of band (rows y_begin.. of the frame) against its median.
   // ground(y) gives the columns of frame row y that are ground ([0, W) below
   // a level horizon).
   template <class GroundColumns>
-  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows, Histogram& band_histogram,
+  void row_median_bounds(const core::GrayView& band, int y_begin, RowBounds& rows,
                          GroundColumns&& ground) const noexcept;
   // decide() with the bands meeting at row split (kNoSplit: one band).
   BinarizeDecision decide_split(const core::GrayView& gray, RowBounds& rows, int split) noexcept;
   // The ground below a tilted horizon against each ground line's median
-  // (RowBounds): the same rule as row_median_bounds(), along the lines.
+  // (RowBounds): the same rule as row_median_bounds(), along the lines, from
+  // each line's counts, which add up to the band's histogram (band_histogram).
   void line_median_bounds(const core::GrayView& gray, const HorizonLine& line, RowBounds& rows,
                           Histogram& band_histogram);
-  // A line's bounds from its n pixels' counts h.
-  void set_bounds(const std::array<std::uint32_t, 256>& h, std::uint32_t n, std::size_t line,
-                  RowBounds& rows) const noexcept;
+  // A line's bounds from its median and median absolute deviation.
+  void set_bounds(int median, int mad, std::size_t line, RowBounds& rows) const noexcept;
   // decide() for a horizon that crosses rows: the same bands, rules and sky
   // test, with each row split at its sky span.
   BinarizeDecision decide_tilted(const core::GrayView& gray, RowBounds& rows, const HorizonLine& line) noexcept;
-  // The sky test (sky_contrast_levels) on this frame's band histograms.
-  bool sky_seen(bool both_bands) noexcept;
-  // Both paths' decision from the bands' histograms (histogram_ the sky's,
-  // ground_histogram_ the ground's; both_bands: neither is empty): the sky
-  // test, then one image (split_row_px kNoSplit) or each band's rule
-  // (split_row_px 0, for the caller to place; row_median: the ground by
-  // `rows`). Leaves the frame's histogram in histogram_.
-  BinarizeDecision decide_bands(bool both_bands, bool row_median, RowBounds& rows) noexcept;
+  // The sky test (sky_contrast_levels) on this frame's sky histogram and
+  // the ground band's median.
+  bool sky_seen(bool both_bands, int ground_median_level) noexcept;
+  // Both paths' decision from the sky's histogram (histogram_), the ground's
+  // median and, unless row_median, its histogram (ground_histogram_;
+  // both_bands: neither is empty): the sky test, then one image (split_row_px
+  // kNoSplit; count_ground() first fills ground_histogram_ where it is not)
+  // or each band's rule (split_row_px 0, for the caller to place;
+  // row_median: the ground by `rows`). Leaves histogram() in histogram_.
+  template <class CountGround>
+  BinarizeDecision decide_bands(bool both_bands, bool row_median, int ground_median_level, RowBounds& rows,
+                                CountGround&& count_ground) noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
