@@ -46,8 +46,12 @@ void print_analysis(std::ostream& out, const std::string& image_path, int width_
         : d.horizon.up_per_y != 0.0
             ? fmt::format("the horizon from row {:.1f} (left) to {:.1f} (right)", edge_row(0.0), edge_row(width_px))
             : std::string("a vertical horizon");
-    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above {}; ground {}\n", d.threshold, polarity(d.dark),
-                       fill(d.fill), where, ground);
+    const std::string across =
+        d.continuation_levels > 0
+            ? fmt::format("; objects at the horizon continue across it within {} levels", d.continuation_levels)
+            : std::string();
+    out << fmt::format("threshold: sky {} (Otsu, {} objects{}) above {}; ground {}{}\n", d.threshold,
+                       polarity(d.dark), fill(d.fill), where, ground, across);
   }
   const auto& objects = a.components.objects;
   out << fmt::format("objects: {}", a.occupancy.kept_objects);

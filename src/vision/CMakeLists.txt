@@ -3,7 +3,7 @@
 # fallback) chosen at run time for the CPU.
 find_package(hwy REQUIRED)
 
-add_library(tgboa_vision STATIC otsu.cpp components.cpp region_grid.cpp correlator.cpp prefilter.cpp simd_rows.cpp)
+add_library(tgboa_vision STATIC otsu.cpp horizon_continuation.cpp components.cpp region_grid.cpp correlator.cpp prefilter.cpp simd_rows.cpp)
 target_link_libraries(tgboa_vision PUBLIC tgboa_core PRIVATE hwy::hwy)
 # foreach_target.h re-includes simd_rows.cpp by name (HWY_TARGET_INCLUDE).
 target_include_directories(tgboa_vision PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "simd_rows.hpp"
+#include "tgboa/vision/horizon_continuation.hpp"
 
 namespace tgboa::vision {
 
@@ -14,6 +15,8 @@ void ComponentLabeller::reserve(int max_width_px, int max_height_px, std::size_t
   // Room for at least one full row of runs, which process() relies on.
   grow_runs(std::max(runs, static_cast<std::size_t>((max_width_px + 1) / 2)));
   row_offsets_.reserve(static_cast<std::size_t>(max_height_px) + 1);
+  continuation_.reserve(max_width_px);
+  continued_row_.reserve(static_cast<std::size_t>(std::max(max_width_px, 0)));
 }
 
 void ComponentLabeller::grow_runs(std::size_t at_least) {
@@ -209,9 +212,48 @@ ComponentSet ComponentLabeller::process(const core::GrayView& gray, const Binari
     return finish();
   }
   const int split = std::clamp(decision.split_row_px, 0, height);
-  collect_band(gray, decision.sky(), decision.rows, 0, split);
-  collect_band(gray, decision.ground, decision.rows, split, height);
+  continue_across_horizon(gray, decision, continuation_);
+  if (!continuation_.any()) {
+    collect_band(gray, decision.sky(), decision.rows, 0, split);
+    collect_band(gray, decision.ground, decision.rows, split, height);
+    return finish();
+  }
+  // The rows objects continue into one by one, the others band by band.
+  collect_band(gray, decision.sky(), decision.rows, 0, continuation_.first_row_px);
+  for (int y = continuation_.first_row_px; y < split; ++y) collect_continued_row(gray, decision.sky(), decision.rows, y);
+  for (int y = split; y < continuation_.end_row_px; ++y) collect_continued_row(gray, decision.ground, decision.rows, y);
+  collect_band(gray, decision.ground, decision.rows, continuation_.end_row_px, height);
   return finish();
+}
+
+void ComponentLabeller::collect_continued_row(const core::GrayView& gray, const BinarizeDecision::Band& band,
+                                              const RowBounds* rows, int y) noexcept {
+  const auto width = static_cast<std::size_t>(gray.width_px);
+  continued_row_.resize(width);  // reserved for the widest frame
+  // The band's rule, as Binarizer::process() writes it (band_object()).
+  detail::RowRule rule;
+  using Kind = detail::RowRule::Kind;
+  switch (band.fill) {
+    case BinarizeDecision::Fill::kThreshold:
+      rule.kind = band.dark ? Kind::kAtMost : Kind::kAbove;
+      rule.t = static_cast<std::uint8_t>(std::clamp(band.threshold, 0, 255));
+      break;
+    case BinarizeDecision::Fill::kRows:
+      rule.kind = Kind::kOutside;
+      rule.lo = rows->lo[static_cast<std::size_t>(y)];
+      rule.hi = rows->hi[static_cast<std::size_t>(y)];
+      break;
+    case BinarizeDecision::Fill::kFull:
+      rule.kind = Kind::kAll;
+      break;
+    case BinarizeDecision::Fill::kEmpty:
+      break;
+  }
+  const bool sky = y < continuation_.split_row_px;
+  detail::continued_mask_row(gray.row(y), width, rule, sky ? continuation_.top.data() : continuation_.bottom.data(),
+                             sky, static_cast<std::int16_t>(y), continued_row_.data());
+  // A view whose every row is this one (stride 0): the kernel reads its row y.
+  collect_runs(core::GrayView{continued_row_.data(), gray.width_px, y + 1, 0}, 0, false, y);
 }
 
 ComponentSet ComponentLabeller::finish() noexcept {

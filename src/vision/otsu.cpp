@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "simd_rows.hpp"
+#include "tgboa/vision/horizon_continuation.hpp"
 
 namespace tgboa::vision {
 
@@ -292,6 +293,7 @@ int ground_lines(const HorizonLine& line, int width_px, int height_px, std::vect
 
 void Binarizer::reserve(int max_width_px, int max_height_px) {
   own_rows_.reserve(max_width_px, max_height_px);
+  continuation_.reserve(max_width_px);
   if (horizon_ == Horizon::kAttitude && ground_threshold_ == GroundThreshold::kRowMedian) {
     line_counts_.reserve((static_cast<std::size_t>(max_width_px) + static_cast<std::size_t>(max_height_px) + 1) * 256);
   }
@@ -431,6 +433,7 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   });
   if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
   d.split_row_px = split;
+  d.continuation_levels = continuation_levels_;
   if (row_median && !rows_first) row_bounds();
   return d;
 }
@@ -565,6 +568,13 @@ int Binarizer::process(const core::GrayView& gray, core::ImageBuffer& mask, cons
   if (split < gray.height_px) {
     write_band(core::GrayView{gray.row(split), gray.width_px, gray.height_px - split, gray.stride_bytes}, d.ground,
                d.rows, split, 0, mask.data() + static_cast<std::size_t>(split) * stride, stride);
+  }
+  continue_across_horizon(gray, d, continuation_);
+  for (int y = continuation_.first_row_px; y < continuation_.end_row_px; ++y) {
+    std::uint8_t* out = mask.data() + static_cast<std::size_t>(y) * stride;
+    for (int x = 0; x < gray.width_px; ++x) {
+      if (continuation_.covers(x, y)) out[x] = 0xFF;
+    }
   }
   return d.threshold;
 }

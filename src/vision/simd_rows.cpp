@@ -379,6 +379,78 @@ void MedianAndMad4(const std::uint8_t* const* HWY_RESTRICT p, std::size_t n, Med
   for (int r = 0; r < 4; ++r) out[r] = MedianMad{median[r], mad[r]};
 }
 
+bool ContinueRow(const std::uint8_t* HWY_RESTRICT p, std::size_t n, const std::int16_t* HWY_RESTRICT sums,
+                 int rows_used, int levels, std::int16_t match, std::int16_t next, std::int16_t* HWY_RESTRICT reach) {
+  const hn::ScalableTag<std::int16_t> d16;
+  const hn::Rebind<std::uint8_t, decltype(d16)> d8;
+  const std::size_t lanes = hn::Lanes(d16);
+  const auto rows = hn::Set(d16, static_cast<std::int16_t>(rows_used));
+  const auto limit = hn::Set(d16, static_cast<std::int16_t>(rows_used * levels));
+  const auto vmatch = hn::Set(d16, match);
+  const auto vnext = hn::Set(d16, next);
+  auto any = hn::Zero(d16);
+  std::size_t x = 0;
+  for (; x + lanes <= n; x += lanes) {
+    const auto v = hn::PromoteTo(d16, hn::LoadU(d8, p + x));
+    const auto e = hn::LoadU(d16, reach + x);
+    const auto far = hn::Gt(hn::Abs(hn::Sub(hn::Mul(v, rows), hn::LoadU(d16, sums + x))), limit);
+    const auto go = hn::AndNot(far, hn::Eq(e, vmatch));
+    hn::StoreU(hn::IfThenElse(go, vnext, e), d16, reach + x);
+    any = hn::Or(any, hn::VecFromMask(d16, go));
+  }
+  bool moved = !hn::AllFalse(d16, hn::Ne(any, hn::Zero(d16)));
+  for (; x < n; ++x) {
+    if (reach[x] != match || std::abs(rows_used * p[x] - sums[x]) > rows_used * levels) continue;
+    reach[x] = next;
+    moved = true;
+  }
+  return moved;
+}
+
+void ContinuedMaskRow(const std::uint8_t* HWY_RESTRICT p, std::size_t n, const RowRule& rule,
+                      const std::int16_t* HWY_RESTRICT ends, bool tops, std::int16_t y, std::uint8_t* HWY_RESTRICT out) {
+  // In 16-bit lanes throughout (the ends are 16-bit), narrowed on the store.
+  const hn::ScalableTag<std::int16_t> d16;
+  const hn::Rebind<std::uint8_t, decltype(d16)> d8;
+  const hn::Rebind<std::int8_t, decltype(d16)> d8i;
+  const std::size_t lanes = hn::Lanes(d16);
+  const auto vy = hn::Set(d16, y);
+  const auto t = hn::Set(d16, static_cast<std::int16_t>(rule.t));
+  const auto lo = hn::Set(d16, static_cast<std::int16_t>(rule.lo));
+  const auto hi = hn::Set(d16, static_cast<std::int16_t>(rule.hi));
+  const auto object = [&](auto v) {
+    switch (rule.kind) {
+      case RowRule::Kind::kAbove: return hn::Gt(v, t);
+      case RowRule::Kind::kAtMost: return hn::Not(hn::Gt(v, t));
+      case RowRule::Kind::kOutside: return hn::Or(hn::Lt(v, lo), hn::Gt(v, hi));
+      case RowRule::Kind::kAll: return hn::Eq(v, v);
+      case RowRule::Kind::kNone: break;
+    }
+    return hn::Ne(v, v);
+  };
+  std::size_t x = 0;
+  for (; x + lanes <= n; x += lanes) {
+    const auto e = hn::LoadU(d16, ends + x);
+    // tops: ends[x] <= y; bottoms: y < ends[x].
+    const auto continued = tops ? hn::Not(hn::Gt(e, vy)) : hn::Gt(e, vy);
+    const auto m = hn::Or(object(hn::PromoteTo(d16, hn::LoadU(d8, p + x))), continued);
+    hn::StoreU(hn::BitCast(d8, hn::DemoteTo(d8i, hn::VecFromMask(d16, m))), d8, out + x);
+  }
+  for (; x < n; ++x) {
+    const std::uint8_t v = p[x];
+    bool o = false;
+    switch (rule.kind) {
+      case RowRule::Kind::kAbove: o = v > rule.t; break;
+      case RowRule::Kind::kAtMost: o = v <= rule.t; break;
+      case RowRule::Kind::kOutside: o = v < rule.lo || v > rule.hi; break;
+      case RowRule::Kind::kAll: o = true; break;
+      case RowRule::Kind::kNone: break;
+    }
+    const bool continued = tops ? ends[x] <= y : y < ends[x];
+    out[x] = (o || continued) ? 0xFF : 0x00;
+  }
+}
+
 int MedianLevel(const core::GrayView& gray) {
   if (gray.width_px <= 0 || gray.height_px <= 0) return 0;
   const auto width = static_cast<std::size_t>(gray.width_px);
@@ -410,6 +482,8 @@ HWY_EXPORT(Box3Impl);
 HWY_EXPORT(MedianAndMad);
 HWY_EXPORT(MedianAndMad4);
 HWY_EXPORT(MedianLevel);
+HWY_EXPORT(ContinueRow);
+HWY_EXPORT(ContinuedMaskRow);
 HWY_EXPORT(CompiledTarget);
 
 int extract_runs(const core::GrayView& image, std::uint8_t t, bool dark, int y_begin, RunSink& sink) noexcept {
@@ -443,6 +517,16 @@ void median_and_mad4(const std::uint8_t* const* rows, std::size_t n, MedianMad* 
 }
 
 int median_level(const core::GrayView& gray) noexcept { return HWY_DYNAMIC_DISPATCH(MedianLevel)(gray); }
+
+bool continue_row(const std::uint8_t* p, std::size_t n, const std::int16_t* sums, int rows_used, int levels,
+                  std::int16_t match, std::int16_t next, std::int16_t* reach) noexcept {
+  return HWY_DYNAMIC_DISPATCH(ContinueRow)(p, n, sums, rows_used, levels, match, next, reach);
+}
+
+void continued_mask_row(const std::uint8_t* p, std::size_t n, const RowRule& rule, const std::int16_t* ends,
+                        bool tops, std::int16_t y, std::uint8_t* out) noexcept {
+  HWY_DYNAMIC_DISPATCH(ContinuedMaskRow)(p, n, rule, ends, tops, y, out);
+}
 
 std::int64_t compiled_target() noexcept { return HWY_DYNAMIC_DISPATCH(CompiledTarget)(); }
 

@@ -58,6 +58,27 @@ struct MedianMad {
 // four searches share their passes, which hides each count's latency.
 void median_and_mad4(const std::uint8_t* const* rows, std::size_t n, MedianMad* out) noexcept;
 
+// One step of a continuation walk (horizon_continuation.cpp) over a row of
+// n pixels: each column x whose reach[x] == match continues into this row
+// when |rows_used p[x] - sums[x]| <= rows_used levels, and its reach becomes
+// next. Returns whether any column did.
+[[nodiscard]] bool continue_row(const std::uint8_t* p, std::size_t n, const std::int16_t* sums, int rows_used,
+                                int levels, std::int16_t match, std::int16_t next, std::int16_t* reach) noexcept;
+
+// One row's object rule, as a band of a decision gives it.
+struct RowRule {
+  enum class Kind { kAbove, kAtMost, kOutside, kNone, kAll } kind = Kind::kNone;
+  std::uint8_t t = 0;   // kAbove: p > t; kAtMost: p <= t
+  std::uint8_t lo = 0;  // kOutside: p < lo or p > hi
+  std::uint8_t hi = 255;
+};
+
+// out[x] = 0xFF where p[x] is an object by rule or column x continues into
+// this row y (tops: ends[x] <= y, the sky rows a column continues up into;
+// otherwise y < ends[x], the ground rows it continues down into), else 0.
+void continued_mask_row(const std::uint8_t* p, std::size_t n, const RowRule& rule, const std::int16_t* ends,
+                        bool tops, std::int16_t y, std::uint8_t* out) noexcept;
+
 // The median (as above) of every pixel of gray; 0 when it has none.
 [[nodiscard]] int median_level(const core::GrayView& gray) noexcept;
 

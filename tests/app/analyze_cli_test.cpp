@@ -221,6 +221,8 @@ TEST_F(AnalyzeCli, NaturalProfileOnStillNaturalFramesSplitsAtTheMiddleRow) {
                                 shell_quote(dir_ + "/natural0.png"));
   ASSERT_EQ(text.exit_code, 0) << text.err;
   EXPECT_NE(text.out.find("above row 240; ground each row against its median"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("; objects at the horizon continue across it within 10 levels"), std::string::npos)
+      << text.out;
 }
 
 // A body-fixed camera's still frame, rolled and pitched: with --attitude the

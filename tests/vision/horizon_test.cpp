@@ -373,6 +373,152 @@ TEST(Horizon, RowMediansAndTheGroundsMedianOnEverySimdTargetAreTheSortedOnes) {
   EXPECT_GE(sky_tests, targets.size() * 4 * (widths.size() - 6));  // the narrowest can miss it
 }
 
+// Objects continued across the horizon (vision.horizon_continuation_levels),
+// written here from the description alone: each column whose pixel just
+// above the split is an object in OpenCV's mask goes on down while
+// |p - m| <= levels, m the mean (cv::mean) of the column's min(4, split)
+// sky pixels next to the horizon; each whose pixel at the split is one goes
+// on up likewise. Seeds are the mask before any continuation.
+cv::Mat opencv_continued(const cv::Mat& gray, const cv::Mat& mask, int split, int levels) {
+  cv::Mat out = mask.clone();
+  if (split <= 0 || split >= gray.rows) return out;
+  const int sky_rows = std::min(4, split);
+  const int ground_rows = std::min(4, gray.rows - split);
+  for (int x = 0; x < gray.cols; ++x) {
+    const cv::Mat column = gray.col(x);
+    if (mask.at<std::uint8_t>(split - 1, x) != 0) {
+      const double m = cv::mean(column.rowRange(split - sky_rows, split))[0];
+      for (int y = split; y < gray.rows && std::abs(gray.at<std::uint8_t>(y, x) - m) <= levels; ++y) {
+        out.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+    if (mask.at<std::uint8_t>(split, x) != 0) {
+      const double m = cv::mean(column.rowRange(split, split + ground_rows))[0];
+      for (int y = split - 1; y >= 0 && std::abs(gray.at<std::uint8_t>(y, x) - m) <= levels; --y) {
+        out.at<std::uint8_t>(y, x) = 255;
+      }
+    }
+  }
+  return out;
+}
+
+// Bars across the horizon at row 240 in every few columns, up to the
+// frame's last (where the vector kernels end in a scalar tail): dark ones
+// hanging into the ground from the sky, bright ones rising into the sky from
+// the ground, each ending at its own row.
+cv::Mat bars_across(int width, std::uint64_t seed) {
+  cv::RNG rng(seed);
+  cv::Mat g(480, width, CV_8UC1, cv::Scalar(220));
+  cv::Mat ground(240, width, CV_8UC1);
+  rng.fill(ground, cv::RNG::UNIFORM, 100, 141);
+  ground.copyTo(g.rowRange(240, 480));
+  for (int x = 0; x < width; x += 5) {
+    const bool dark = (x / 5) % 2 == 0;
+    const int top = rng.uniform(120, 236);
+    const int bottom = rng.uniform(244, 420);
+    cv::rectangle(g, cv::Rect(x, top, std::min(3, width - x), bottom - top), cv::Scalar(dark ? 60 : 250), cv::FILLED);
+  }
+  return g;
+}
+
+TEST(Horizon, ObjectsContinueAcrossTheHorizonAsTheColumnsSayWithBothPaths) {
+  int continued_px = 0;
+  // Every SIMD target compiled in (333 px rows end in a scalar tail on each);
+  // the best one on every frame, the others on three.
+  const std::vector<SimdTarget> targets = supported_simd_targets();
+  ASSERT_FALSE(targets.empty());
+  for (const SimdTarget& target : targets) {
+    pin_simd_target(target.bit);
+    const std::uint64_t seeds = target.bit == targets.front().bit ? 8 : 3;
+    for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
+      for (const GroundThreshold ground : {GroundThreshold::kOtsu, GroundThreshold::kRowMedian}) {
+        for (const int levels : {5, 12, 40}) {
+          VisionParams p = level_params();
+          p.ground_threshold = ground;
+          p.horizon_continuation_levels = levels;
+          // A horizon of 2 rows too: fewer reference rows than four.
+          const int horizon = seed == 8 ? 2 : 240;
+          const int width = seed % 3 == 0 ? 333 : (seed == 1 ? 45 : 640);
+          const cv::Mat g = seed % 2 == 0 ? natural_like(width, 480, horizon, seed) : bars_across(width, seed);
+          const double cy = horizon;  // split at row cy
+          const std::string what = std::string(target.name) + " seed " + std::to_string(seed) + " levels " +
+                                   std::to_string(levels) + (ground == GroundThreshold::kOtsu ? " otsu" : " rows");
+          const cv::Mat before = opencv_mask(g, p, cy);
+          const cv::Mat expected = opencv_continued(g, before, split_of(cy, g.rows), levels);
+          continued_px += cv::countNonZero(expected != before);
+          const cv::Mat got = our_mask(g, p, cy);
+          ASSERT_EQ(cv::countNonZero(expected != got), 0) << what;
+          Binarizer b(p, cy);
+          const BinarizeDecision d = b.decide(gray_view_of(g));
+          EXPECT_EQ(d.continuation_levels, levels) << what;
+          ComponentLabeller labeller(g.cols, g.rows);
+          testing::expect_set_same_as_opencv(expected, labeller.process(gray_view_of(g), d), what);
+        }
+      }
+    }
+  }
+  pin_simd_target(0);
+  EXPECT_GT(continued_px, 1000);  // the frames do continue objects across
+  // One image (no daylight sky): nothing to continue across.
+  VisionParams p = level_params();
+  p.horizon_continuation_levels = 12;
+  p.sky_contrast_levels = 255;
+  const cv::Mat g = natural_like(640, 480, 240, 3);
+  Binarizer b(p);
+  const BinarizeDecision d = b.decide(gray_view_of(g));
+  ASSERT_EQ(d.split_row_px, BinarizeDecision::kNoSplit);
+  EXPECT_EQ(d.continuation_levels, 0);
+}
+
+// What the continuation is for: a grey pole against the sky whose foot
+// matches the ground's grey to within the row rule's floor, and a bright box
+// on the ground whose top matches the sky's grey to within its Otsu split.
+// Each band's rule sees half of each; continued, each is one object from its
+// top to its foot, and it stops where the background differs.
+TEST(Horizon, APoleAndABoxAcrossTheHorizonAreSeenWholeWhenContinued) {
+  cv::Mat g(480, 640, CV_8UC1, cv::Scalar(230));
+  g.rowRange(240, 480).setTo(cv::Scalar(120));
+  cv::rectangle(g, cv::Rect(100, 100, 20, 300), cv::Scalar(100), cv::FILLED);  // rows 100-399
+  cv::rectangle(g, cv::Rect(400, 150, 60, 200), cv::Scalar(215), cv::FILLED);  // rows 150-349
+  cv::Mat noise(g.size(), CV_16SC1);
+  cv::RNG rng(5);
+  rng.fill(noise, cv::RNG::UNIFORM, -2, 3);
+  cv::Mat g16;
+  g.convertTo(g16, CV_16SC1);
+  cv::add(g16, noise, g16);
+  g16.convertTo(g, CV_8UC1);
+  VisionParams p = level_params();
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  p.row_median_floor_levels = 25;
+  p.min_object_area_px = 64;
+  const auto objects = [&](int levels) {
+    p.horizon_continuation_levels = levels;
+    Binarizer b(p);
+    ComponentLabeller labeller(640, 480);
+    const ComponentSet set = labeller.process(gray_view_of(g), b.decide(gray_view_of(g)));
+    std::vector<ObjectStats> big;
+    for (const ObjectStats& o : set.objects) {
+      if (o.area_px >= p.min_object_area_px) big.push_back(o);
+    }
+    std::sort(big.begin(), big.end(), [](const ObjectStats& l, const ObjectStats& r) { return l.left_px < r.left_px; });
+    return big;
+  };
+  const std::vector<ObjectStats> apart = objects(0);
+  ASSERT_EQ(apart.size(), 2U);
+  EXPECT_EQ(apart[0].top_px, 100);
+  EXPECT_EQ(apart[0].top_px + apart[0].height_px, 240);  // the pole's foot is lost in the ground
+  EXPECT_EQ(apart[1].top_px, 240);                        // the box's top in the sky
+  EXPECT_EQ(apart[1].top_px + apart[1].height_px, 350);
+  const std::vector<ObjectStats> whole = objects(10);
+  ASSERT_EQ(whole.size(), 2U);
+  EXPECT_EQ(whole[0].top_px, 100);
+  EXPECT_EQ(whole[0].top_px + whole[0].height_px, 400);
+  EXPECT_EQ(whole[0].width_px, 20);
+  EXPECT_EQ(whole[1].top_px, 150);
+  EXPECT_EQ(whole[1].top_px + whole[1].height_px, 350);
+  EXPECT_EQ(whole[1].width_px, 60);
+}
+
 TEST(Horizon, WithoutASkyBrighterThanTheGroundTheFrameIsOneImage) {
   VisionParams p = level_params();
   p.ground_threshold = GroundThreshold::kRowMedian;

@@ -112,6 +112,10 @@ class ComponentLabeller {
   // horizon splits a row in two), appended to row y's runs so far.
   void collect_piece(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int y,
                      int x_begin, int x_end) noexcept;
+  // Row y of gray by band's rule, with the pixels continuation_ covers
+  // (a frame whose objects continue across its horizon), appended as row y's runs.
+  void collect_continued_row(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows,
+                             int y) noexcept;
   // Merges the collected runs and computes their statistics.
   ComponentSet finish() noexcept;
   std::int32_t find_root(std::int32_t i) noexcept;
@@ -128,6 +132,8 @@ class ComponentLabeller {
     std::int32_t left = 0, right = 0, top = 0, bottom = 0;
   };
   std::vector<Accumulator> accumulators_;
+  HorizonContinuation continuation_;
+  std::vector<std::uint8_t> continued_row_;  // one row's mask, for collect_continued_row()
   void grow_runs(std::size_t at_least);
   std::int32_t runs_count_ = 0;
   std::uint64_t growths_ = 0;

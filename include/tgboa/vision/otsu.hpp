@@ -132,10 +132,45 @@ struct BinarizeDecision {
   HorizonLine horizon;  // where the bands meet when split_row_px is kTilted
   Band ground;
   const RowBounds* rows = nullptr;
+  // > 0: objects at the horizon continue across it while within this many
+  // levels (horizon_continuation.hpp); only in a frame split at a row.
+  int continuation_levels = 0;
 
   [[nodiscard]] bool tilted() const noexcept { return split_row_px == kTilted; }
 
   [[nodiscard]] Band sky() const noexcept { return Band{threshold, fill, dark}; }
+};
+
+// Where objects continue across the horizon (continue_across_horizon(),
+// horizon_continuation.hpp).
+struct HorizonContinuation {
+  // The rows next to the horizon whose mean a column's continuation stays near.
+  static constexpr int kReferenceRows = 4;
+  // Rows are kept in 16 bits (for the vector compares): a taller frame is not continued.
+  static constexpr int kMaxHeightPx = 32767;
+
+  // Per column x, the object continues over rows [top[x], split) of the sky
+  // band and [split, bottom[x]) of the ground band (top = bottom = split:
+  // not at all). Valid for the last continue_across_horizon() call.
+  std::vector<std::int16_t> top;
+  std::vector<std::int16_t> bottom;
+  int split_row_px = 0;
+  // The rows any column continues into: [first_row_px, end_row_px).
+  int first_row_px = 0;
+  int end_row_px = 0;
+
+  [[nodiscard]] bool any() const noexcept { return first_row_px < end_row_px; }
+  // Whether pixel (x, y) is continued (y in [first_row_px, end_row_px)).
+  [[nodiscard]] bool covers(int x, int y) const noexcept {
+    const auto c = static_cast<std::size_t>(x);
+    return y < split_row_px ? top[c] <= y : y < bottom[c];
+  }
+
+  // Room for frames up to this wide; continue_across_horizon() then does not allocate.
+  void reserve(int max_width_px);
+
+  // Scratch of the walk: each column's sum over the reference rows.
+  std::vector<std::int16_t> sums;
 };
 
 // The binarize stage's algorithm. Not thread-safe: one instance per stage
@@ -162,6 +197,7 @@ class Binarizer {
     ground_threshold_ = params.ground_threshold;
     row_median_k_ = params.row_median_k;
     row_median_floor_levels_ = params.row_median_floor_levels;
+    continuation_levels_ = params.horizon_continuation_levels;
   }
   // A level camera whose principal row is horizon_cy_px.
   Binarizer(const VisionParams& params, double horizon_cy_px) noexcept
@@ -281,6 +317,9 @@ class Binarizer {
   GroundThreshold ground_threshold_ = GroundThreshold::kOtsu;
   double row_median_k_ = 2.0;
   int row_median_floor_levels_ = 20;
+  int continuation_levels_ = 0;
+  // process()'s continuation of the mask across the horizon.
+  HorizonContinuation continuation_;
   RowBounds own_rows_;
   // Per ground line, 256 counts (line_median_bounds; zero between calls).
   std::vector<std::uint16_t> line_counts_;

@@ -73,6 +73,7 @@ struct VisionParams {
   GroundThreshold ground_threshold = GroundThreshold::kOtsu;
   double row_median_k = 2.0;
   int row_median_floor_levels = 20;
+  int horizon_continuation_levels = 0;
 
   template <class V>
   void visit(V& v) {
@@ -131,8 +132,17 @@ struct VisionParams {
     v.integer("row_median_floor_levels", row_median_floor_levels, {0, 255}, "grey levels",
               "ground_threshold: row_median: the smallest difference from the row's median that is an object, "
               "whatever the spread (a smooth row is not all texture)");
+    v.integer("horizon_continuation_levels", horizon_continuation_levels, {0, 255}, "grey levels",
+              "With horizon: level, an object that reaches the horizon from one band continues into the other, "
+              "column by column, while the pixels stay within this many levels of the column's mean over the 4 "
+              "rows on the object's side (an obstacle across the horizon is one surface, whose ground or sky part "
+              "can match the background there). 0: off");
   }
   void validate() const {
+    if (horizon_continuation_levels > 0 && horizon == Horizon::kNone) {
+      throw core::ConfigError("vision.horizon_continuation_levels",
+                              "objects continue across a horizon: it needs vision.horizon: level");
+    }
     if (ground_threshold == GroundThreshold::kRowMedian && horizon == Horizon::kNone) {
       throw core::ConfigError("vision.ground_threshold", "row_median thresholds the ground band: it needs vision.horizon: level");
     }
