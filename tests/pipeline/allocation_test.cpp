@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include <filesystem>
+#include <opencv2/imgproc.hpp>
 
 #include "support/pipeline_config.hpp"
 #include "support/run_process.hpp"
@@ -15,6 +16,9 @@
 #include "tgboa/bench/alloc_counter.hpp"
 #include "tgboa/pipeline/memory_source.hpp"
 #include "tgboa/pipeline/pipeline.hpp"
+#include "tgboa/vision/gray_view_of.hpp"
+#include "tgboa/vision/horizon_continuation.hpp"
+#include "tgboa/vision/otsu.hpp"
 
 namespace tgboa::pipeline {
 namespace {
@@ -72,6 +76,26 @@ std::vector<cv::Mat> frames() {
           testing::frame_with_objects_in(grid, {1, 8}, 3), testing::random_object_frame(640, 480, 9, 4)};
 }
 
+// Daylight views for the natural profile's vision (the frames above are
+// flat, and its sky test would take each as one image): a sky brighter than
+// a textured ground, a dark pole and a bright box across the horizon, so
+// that every frame is split, its ground thresholded row by row and its
+// objects continued across the horizon.
+std::vector<cv::Mat> daylight_frames() {
+  std::vector<cv::Mat> out;
+  for (int k = 0; k < 4; ++k) {
+    cv::RNG rng(static_cast<std::uint64_t>(40 + k));
+    cv::Mat g(480, 640, CV_8UC1, cv::Scalar(215));
+    cv::Mat ground(240, 640, CV_8UC1);
+    rng.fill(ground, cv::RNG::UNIFORM, 80, 131);
+    ground.copyTo(g.rowRange(240, 480));
+    cv::rectangle(g, cv::Rect(60 + 90 * k, 120, 24, 260), cv::Scalar(100), cv::FILLED);
+    cv::rectangle(g, cv::Rect(420 - 40 * k, 180, 80, 150), cv::Scalar(205), cv::FILLED);
+    out.push_back(g);
+  }
+  return out;
+}
+
 #if defined(__SANITIZE_THREAD__)
 constexpr bool kUnderTsan = true;
 #else
@@ -86,17 +110,31 @@ void expect_no_allocations(bool live, Vision vision = Vision::kPaper) {
   PipelineConfig c = testing::pipeline_test_config(dir, /*lock_step=*/!live);
   if (natural_vision) {
     // Every per-frame buffer the natural profile's vision adds: the
-    // prefiltered frame, the ground's row bounds, the averaged sky test.
+    // prefiltered frame, the ground's row bounds, the averaged sky test, the
+    // continuation across the horizon.
     c.vision.prefilter = vision::Prefilter::kBox3;
     c.vision.horizon = vision::Horizon::kLevel;
     c.vision.ground_threshold = vision::GroundThreshold::kRowMedian;
     c.vision.sky_contrast_levels = 30;
     c.vision.sky_contrast_frames = 90;
     c.vision.min_object_area_px = 64;
+    c.vision.horizon_continuation_levels = 10;
   }
   // A body-fixed camera's horizon: tilted, its ground along lines parallel to it.
   if (vision == Vision::kNaturalBodyCamera) c.vision.horizon = vision::Horizon::kAttitude;
-  CountingSource source(frames(), 200, 600, live, vision == Vision::kNaturalBodyCamera);
+  if (vision == Vision::kNatural) {
+    // The frames do take that path: split, and continued across the horizon.
+    vision::Binarizer binarizer(c.vision);
+    for (const cv::Mat& f : daylight_frames()) {
+      const vision::BinarizeDecision d = binarizer.decide(vision::gray_view_of(f));
+      ASSERT_EQ(d.split_row_px, 240);
+      vision::HorizonContinuation across;
+      vision::continue_across_horizon(vision::gray_view_of(f), d, across);
+      ASSERT_TRUE(across.any());
+    }
+  }
+  CountingSource source(natural_vision ? daylight_frames() : frames(), 200, 600, live,
+                        vision == Vision::kNaturalBodyCamera);
   const RunResult r = run_pipeline(c, source);
   std::filesystem::remove_all(dir);
   // Live, a frame that finds no free slot is dropped by design; under TSan
