@@ -24,6 +24,7 @@ vision:
   row_median_floor_levels: 20
   min_object_area_px: 64     # specks of texture or noise are not obstacles (the margin would grow them)
   horizon_continuation_levels: 10  # an obstacle at the horizon continues into the other band while within 10 levels of itself
+  horizon_continuation_min_width_px: 16  # ... when at least 16 px wide there (slivers at the frame's edges are not)
 
 render:
   style: natural

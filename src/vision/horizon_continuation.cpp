@@ -14,31 +14,49 @@ void HorizonContinuation::reserve(int max_width_px) {
 }
 
 namespace {
-// One direction: seeds are the columns whose pixel in row seed_row is an
-// object by `band`; each is compared with its sum over rows
-// [ref_begin, ref_begin + rows_used) and walked row by row from first_row
+// One direction: seeds are the columns whose pixels in the reference rows
+// [ref_begin, ref_begin + rows_used) are all objects by `band`, in runs of
+// at least min_width; each is compared with its sum over those rows and
+// walked row by row from first_row
 // by step (+1 down, -1 up) with detail::continue_row(). reach[x] ends as the
 // row beyond the column's last continued one, away from the horizon (split
 // for a column that does not continue); returns the last row any column
 // continued into (first_row - step: none).
-int walk(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int seed_row,
-         int ref_begin, int rows_used, int first_row, int step, int levels, int split, std::vector<std::int16_t>& sums,
+int walk(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int ref_begin,
+         int rows_used, int first_row, int step, int levels, int min_width, int split, std::vector<std::int16_t>& sums,
          std::vector<std::int16_t>& reach) {
   const auto width = static_cast<std::size_t>(gray.width_px);
   constexpr std::int16_t kNone = -1;  // matches no row: a column that never continues
-  const std::uint8_t* seed = gray.row(seed_row);
   // A column that continues into row y had reach first_row before it
   // (down: the row it tests next; up: the one below it).
   const auto start = static_cast<std::int16_t>(step > 0 ? first_row : first_row + 1);
   for (std::size_t x = 0; x < width; ++x) {
-    if (!band_object(band, rows, seed_row, seed[x])) {
+    int sum = 0;
+    bool seeded = true;
+    for (int y = ref_begin; y < ref_begin + rows_used && seeded; ++y) {
+      const std::uint8_t p = gray.row(y)[x];
+      seeded = band_object(band, rows, y, p);
+      sum += p;
+    }
+    if (!seeded) {
       reach[x] = kNone;
       continue;
     }
-    int sum = 0;
-    for (int y = ref_begin; y < ref_begin + rows_used; ++y) sum += gray.row(y)[x];
     sums[x] = static_cast<std::int16_t>(sum);
     reach[x] = start;
+  }
+  // A run of seeds narrower than min_width is not continued: image edges
+  // and ground texture leave such slivers at the horizon, and continued far
+  // they would become strips the margin blocks regions with.
+  for (std::size_t x = 0; x < width;) {
+    if (reach[x] == kNone) {
+      ++x;
+      continue;
+    }
+    std::size_t end = x;
+    while (end < width && reach[end] != kNone) ++end;
+    if (end - x < static_cast<std::size_t>(min_width)) std::fill(reach.begin() + static_cast<std::ptrdiff_t>(x), reach.begin() + static_cast<std::ptrdiff_t>(end), kNone);
+    x = end;
   }
   int last = first_row - step;
   for (int y = first_row; y >= 0 && y < gray.height_px; y += step) {
@@ -73,12 +91,13 @@ void continue_across_horizon(const core::GrayView& gray, const BinarizeDecision&
   // Down from the sky's objects at the horizon, each near its own mean over
   // the sky rows next to it; up from the ground's likewise.
   const int sky_rows = std::min(HorizonContinuation::kReferenceRows, split);
-  out.end_row_px = walk(gray, decision.sky(), decision.rows, split - 1, split - sky_rows, sky_rows, split, +1,
-                        levels, split, out.sums, out.bottom) +
+  const int min_width = decision.continuation_min_width_px;
+  out.end_row_px = walk(gray, decision.sky(), decision.rows, split - sky_rows, sky_rows, split, +1, levels, min_width,
+                        split, out.sums, out.bottom) +
                    1;
   const int ground_rows = std::min(HorizonContinuation::kReferenceRows, gray.height_px - split);
-  out.first_row_px = walk(gray, decision.ground, decision.rows, split, split, ground_rows, split - 1, -1, levels,
-                          split, out.sums, out.top);
+  out.first_row_px = walk(gray, decision.ground, decision.rows, split, ground_rows, split - 1, -1, levels,
+                          min_width, split, out.sums, out.top);
 }
 
 }  // namespace tgboa::vision

@@ -120,7 +120,7 @@ int median_level(const Histogram& h) noexcept {
 }  // namespace
 
 namespace {
-// Counts in four interleaved tables: a ground row repeats its levels, and
+// Counts in four interleaved tables: a band repeats its levels, and
 // with one table the increments of equal neighbours would serialise on
 // store-to-load forwarding.
 class Counts {
@@ -434,6 +434,7 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
   d.split_row_px = split;
   d.continuation_levels = continuation_levels_;
+  d.continuation_min_width_px = continuation_min_width_px_;
   if (row_median && !rows_first) row_bounds();
   return d;
 }

@@ -374,25 +374,40 @@ TEST(Horizon, RowMediansAndTheGroundsMedianOnEverySimdTargetAreTheSortedOnes) {
 }
 
 // Objects continued across the horizon (vision.horizon_continuation_levels),
-// written here from the description alone: each column whose pixel just
-// above the split is an object in OpenCV's mask goes on down while
-// |p - m| <= levels, m the mean (cv::mean) of the column's min(4, split)
-// sky pixels next to the horizon; each whose pixel at the split is one goes
-// on up likewise. Seeds are the mask before any continuation.
-cv::Mat opencv_continued(const cv::Mat& gray, const cv::Mat& mask, int split, int levels) {
+// written here from the description alone. A column is a seed downwards
+// when OpenCV's mask has an object in each of its min(4, split) sky rows
+// next to the horizon, upwards likewise with the ground rows; seeds in runs
+// narrower than min_width are dropped; a seed goes on away from the horizon
+// while |p - m| <= levels, m the mean (cv::mean) of those rows of the
+// column. Seeds come from the mask before any continuation.
+cv::Mat opencv_continued(const cv::Mat& gray, const cv::Mat& mask, int split, int levels, int min_width) {
   cv::Mat out = mask.clone();
   if (split <= 0 || split >= gray.rows) return out;
   const int sky_rows = std::min(4, split);
   const int ground_rows = std::min(4, gray.rows - split);
+  const auto seeds = [&](cv::Range rows) {
+    cv::Mat all;  // 255 where every row of the range is an object
+    cv::reduce(mask.rowRange(rows), all, 0, cv::REDUCE_MIN);
+    std::vector<bool> seed(static_cast<std::size_t>(gray.cols));
+    for (int x = 0; x < gray.cols;) {
+      int end = x;
+      while (end < gray.cols && all.at<std::uint8_t>(0, end) != 0) ++end;
+      for (int i = x; i < end; ++i) seed[static_cast<std::size_t>(i)] = end - x >= min_width;
+      x = std::max(end, x + 1);
+    }
+    return seed;
+  };
+  const std::vector<bool> down = seeds(cv::Range(split - sky_rows, split));
+  const std::vector<bool> up = seeds(cv::Range(split, split + ground_rows));
   for (int x = 0; x < gray.cols; ++x) {
     const cv::Mat column = gray.col(x);
-    if (mask.at<std::uint8_t>(split - 1, x) != 0) {
+    if (down[static_cast<std::size_t>(x)]) {
       const double m = cv::mean(column.rowRange(split - sky_rows, split))[0];
       for (int y = split; y < gray.rows && std::abs(gray.at<std::uint8_t>(y, x) - m) <= levels; ++y) {
         out.at<std::uint8_t>(y, x) = 255;
       }
     }
-    if (mask.at<std::uint8_t>(split, x) != 0) {
+    if (up[static_cast<std::size_t>(x)]) {
       const double m = cv::mean(column.rowRange(split, split + ground_rows))[0];
       for (int y = split - 1; y >= 0 && std::abs(gray.at<std::uint8_t>(y, x) - m) <= levels; --y) {
         out.at<std::uint8_t>(y, x) = 255;
@@ -416,7 +431,8 @@ cv::Mat bars_across(int width, std::uint64_t seed) {
     const bool dark = (x / 5) % 2 == 0;
     const int top = rng.uniform(120, 236);
     const int bottom = rng.uniform(244, 420);
-    cv::rectangle(g, cv::Rect(x, top, std::min(3, width - x), bottom - top), cv::Scalar(dark ? 60 : 250), cv::FILLED);
+    const int bar = std::min(1 + (x / 5) % 4, width - x);  // 1 to 4 px: either side of a minimum width of 3
+    cv::rectangle(g, cv::Rect(x, top, bar, bottom - top), cv::Scalar(dark ? 60 : 250), cv::FILLED);
   }
   return g;
 }
@@ -432,19 +448,21 @@ TEST(Horizon, ObjectsContinueAcrossTheHorizonAsTheColumnsSayWithBothPaths) {
     const std::uint64_t seeds = target.bit == targets.front().bit ? 8 : 3;
     for (std::uint64_t seed = 1; seed <= seeds; ++seed) {
       for (const GroundThreshold ground : {GroundThreshold::kOtsu, GroundThreshold::kRowMedian}) {
-        for (const int levels : {5, 12, 40}) {
+        for (const auto& [levels, min_width] : std::vector<std::pair<int, int>>{{5, 1}, {12, 3}, {40, 16}}) {
           VisionParams p = level_params();
           p.ground_threshold = ground;
           p.horizon_continuation_levels = levels;
+          p.horizon_continuation_min_width_px = min_width;
           // A horizon of 2 rows too: fewer reference rows than four.
           const int horizon = seed == 8 ? 2 : 240;
           const int width = seed % 3 == 0 ? 333 : (seed == 1 ? 45 : 640);
           const cv::Mat g = seed % 2 == 0 ? natural_like(width, 480, horizon, seed) : bars_across(width, seed);
           const double cy = horizon;  // split at row cy
           const std::string what = std::string(target.name) + " seed " + std::to_string(seed) + " levels " +
-                                   std::to_string(levels) + (ground == GroundThreshold::kOtsu ? " otsu" : " rows");
+                                   std::to_string(levels) + " min width " + std::to_string(min_width) +
+                                   (ground == GroundThreshold::kOtsu ? " otsu" : " rows");
           const cv::Mat before = opencv_mask(g, p, cy);
-          const cv::Mat expected = opencv_continued(g, before, split_of(cy, g.rows), levels);
+          const cv::Mat expected = opencv_continued(g, before, split_of(cy, g.rows), levels, min_width);
           continued_px += cv::countNonZero(expected != before);
           const cv::Mat got = our_mask(g, p, cy);
           ASSERT_EQ(cv::countNonZero(expected != got), 0) << what;

@@ -7,8 +7,12 @@
 // VisionParams::horizon_continuation_levels an object that reaches the
 // horizon from one band continues into the other, column by column, while
 // the pixels stay within that many levels of the column's mean over the
-// kReferenceRows rows on the object's side of the horizon. Only for a frame
-// split at a row (vision.horizon: level, or attitude without roll).
+// kReferenceRows rows on the object's side of the horizon. A column
+// continues only when all those rows are object there, in a run of such
+// columns at least horizon_continuation_min_width_px wide: the image's edges
+// and ground texture leave slivers at the horizon that, continued, would
+// grow into strips. Only for a frame split at a row (vision.horizon: level,
+// or attitude without roll).
 //
 // Thread safety: the function is pure over the caller's buffers; a
 // HorizonContinuation belongs to one thread (the one of the Binarizer or
@@ -42,11 +46,12 @@ namespace tgboa::vision {
 
 // Where the objects of gray, thresholded by decision, continue across its
 // horizon (none unless decision.continuation_levels > 0 and the frame is
-// split at a row strictly inside it). A column continues downwards when row
-// split - 1 is an object by the sky band's rule, and upwards when row split
-// is one by the ground band's; it stops at the first pixel p with
-// |R p - S| > R levels, S the sum of its R = min(kReferenceRows, rows of the
-// band) pixels next to the horizon on the object's side.
+// split at a row strictly inside it). A column continues downwards when its
+// R = min(kReferenceRows, split) sky rows next to the horizon are all
+// objects by the sky band's rule, and upwards when its R ground rows next to
+// it are by the ground band's, in runs of at least
+// decision.continuation_min_width_px such columns; it stops at the first
+// pixel p with |R p - S| > R levels, S the column's sum over those R rows.
 void continue_across_horizon(const core::GrayView& gray, const BinarizeDecision& decision, HorizonContinuation& out);
 
 }  // namespace tgboa::vision

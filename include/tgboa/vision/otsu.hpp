@@ -135,6 +135,7 @@ struct BinarizeDecision {
   // > 0: objects at the horizon continue across it while within this many
   // levels (horizon_continuation.hpp); only in a frame split at a row.
   int continuation_levels = 0;
+  int continuation_min_width_px = 1;  // narrower runs at the horizon are not continued
 
   [[nodiscard]] bool tilted() const noexcept { return split_row_px == kTilted; }
 
@@ -198,6 +199,7 @@ class Binarizer {
     row_median_k_ = params.row_median_k;
     row_median_floor_levels_ = params.row_median_floor_levels;
     continuation_levels_ = params.horizon_continuation_levels;
+    continuation_min_width_px_ = params.horizon_continuation_min_width_px;
   }
   // A level camera whose principal row is horizon_cy_px.
   Binarizer(const VisionParams& params, double horizon_cy_px) noexcept
@@ -318,6 +320,7 @@ class Binarizer {
   double row_median_k_ = 2.0;
   int row_median_floor_levels_ = 20;
   int continuation_levels_ = 0;
+  int continuation_min_width_px_ = 1;
   // process()'s continuation of the mask across the horizon.
   HorizonContinuation continuation_;
   RowBounds own_rows_;

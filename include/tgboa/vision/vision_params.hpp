@@ -74,6 +74,7 @@ struct VisionParams {
   double row_median_k = 2.0;
   int row_median_floor_levels = 20;
   int horizon_continuation_levels = 0;
+  int horizon_continuation_min_width_px = 1;
 
   template <class V>
   void visit(V& v) {
@@ -137,6 +138,10 @@ struct VisionParams {
               "column by column, while the pixels stay within this many levels of the column's mean over the 4 "
               "rows on the object's side (an obstacle across the horizon is one surface, whose ground or sky part "
               "can match the background there). 0: off");
+    v.integer("horizon_continuation_min_width_px", horizon_continuation_min_width_px, {1, 1 << 16}, "px",
+              "horizon_continuation_levels: only columns in runs at least this wide, object on all 4 rows next to "
+              "the horizon, continue (the image's edges and ground texture leave narrower slivers there, which "
+              "would grow into strips)");
   }
   void validate() const {
     if (horizon_continuation_levels > 0 && horizon == Horizon::kNone) {
