@@ -220,8 +220,12 @@ ComponentSet ComponentLabeller::process(const core::GrayView& gray, const Binari
   }
   // The rows objects continue into one by one, the others band by band.
   collect_band(gray, decision.sky(), decision.rows, 0, continuation_.first_row_px);
-  for (int y = continuation_.first_row_px; y < split; ++y) collect_continued_row(gray, decision.sky(), decision.rows, y);
-  for (int y = split; y < continuation_.end_row_px; ++y) collect_continued_row(gray, decision.ground, decision.rows, y);
+  for (int y = continuation_.first_row_px; y < split; ++y) {
+    collect_continued_row(gray, decision.sky(), decision.rows, y);
+  }
+  for (int y = split; y < continuation_.end_row_px; ++y) {
+    collect_continued_row(gray, decision.ground, decision.rows, y);
+  }
   collect_band(gray, decision.ground, decision.rows, continuation_.end_row_px, height);
   return finish();
 }

@@ -17,11 +17,11 @@ namespace {
 // One direction: seeds are the columns whose pixels in the reference rows
 // [ref_begin, ref_begin + rows_used) are all objects by `band`, in runs of
 // at least min_width; each is compared with its sum over those rows and
-// walked row by row from first_row
-// by step (+1 down, -1 up) with detail::continue_row(). reach[x] ends as the
-// row beyond the column's last continued one, away from the horizon (split
-// for a column that does not continue); returns the last row any column
-// continued into (first_row - step: none).
+// walked row by row from first_row by step (+1 down, -1 up) with
+// detail::continue_row(). reach[x] ends as the row beyond the column's last
+// continued one, away from the horizon (split for a column that does not
+// continue); returns the last row any column continued into (first_row -
+// step: none).
 int walk(const core::GrayView& gray, const BinarizeDecision::Band& band, const RowBounds* rows, int ref_begin,
          int rows_used, int first_row, int step, int levels, int min_width, int split, std::vector<std::int16_t>& sums,
          std::vector<std::int16_t>& reach) {
@@ -55,7 +55,10 @@ int walk(const core::GrayView& gray, const BinarizeDecision::Band& band, const R
     }
     std::size_t end = x;
     while (end < width && reach[end] != kNone) ++end;
-    if (end - x < static_cast<std::size_t>(min_width)) std::fill(reach.begin() + static_cast<std::ptrdiff_t>(x), reach.begin() + static_cast<std::ptrdiff_t>(end), kNone);
+    if (end - x < static_cast<std::size_t>(min_width)) {
+      std::fill(reach.begin() + static_cast<std::ptrdiff_t>(x), reach.begin() + static_cast<std::ptrdiff_t>(end),
+                kNone);
+    }
     x = end;
   }
   int last = first_row - step;

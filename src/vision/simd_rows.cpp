@@ -408,7 +408,8 @@ bool ContinueRow(const std::uint8_t* HWY_RESTRICT p, std::size_t n, const std::i
 }
 
 void ContinuedMaskRow(const std::uint8_t* HWY_RESTRICT p, std::size_t n, const RowRule& rule,
-                      const std::int16_t* HWY_RESTRICT ends, bool tops, std::int16_t y, std::uint8_t* HWY_RESTRICT out) {
+                      const std::int16_t* HWY_RESTRICT ends, bool tops, std::int16_t y,
+                      std::uint8_t* HWY_RESTRICT out) {
   // In 16-bit lanes throughout (the ends are 16-bit), narrowed on the store.
   const hn::ScalableTag<std::int16_t> d16;
   const hn::Rebind<std::uint8_t, decltype(d16)> d8;

@@ -313,7 +313,9 @@ TEST(Horizon, RowMediansAndTheGroundsMedianOnEverySimdTargetAreTheSortedOnes) {
       case 3: row.setTo(cv::Scalar(255)); break;
       case 4: rng.fill(row, cv::RNG::UNIFORM, 97, 104); break;
       default:
-        for (int x = 0; x < row.cols; ++x) row.at<std::uint8_t>(0, x) = rng.uniform(0, 8) == 0 ? 0 : 250 + rng.uniform(0, 6);
+        for (int x = 0; x < row.cols; ++x) {
+          row.at<std::uint8_t>(0, x) = static_cast<std::uint8_t>(rng.uniform(0, 8) == 0 ? 0 : 250 + rng.uniform(0, 6));
+        }
     }
   };
   const auto lower_median = [](std::vector<std::uint8_t> v) {
