@@ -137,19 +137,9 @@ class Counts {
     }
     for (; x < n; ++x) ++t_[0][p[x]];
   }
-  // h becomes the counts (added to h when accumulate), and the tables are
-  // cleared: vector stores in the loop that reads them, cheaper than a
-  // separate fill.
-  void take(Histogram& h, bool accumulate) noexcept {
-    const std::uint32_t keep = accumulate ? ~0U : 0U;
-    for (std::size_t i = 0; i < h.size(); ++i) {
-      std::uint32_t c = h[i] & keep;
-      for (auto& t : t_) {
-        c += t[i];
-        t[i] = 0;
-      }
-      h[i] = c;
-    }
+  // h becomes the counts.
+  void sum_into(Histogram& h) const noexcept {
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = t_[0][i] + t_[1][i] + t_[2][i] + t_[3][i];
   }
 
  private:
@@ -477,7 +467,7 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
     sky_px += static_cast<std::uint64_t>(span.end - span.begin);
     ground_px += static_cast<std::uint64_t>(w - (span.end - span.begin));
   }
-  sky_counts.take(histogram_, false);
+  sky_counts.sum_into(histogram_);
   // The ground's histogram, for the sky test: the line medians count it
   // anyway, made whatever the test says (this path has no previous frame to
   // guess from).
@@ -497,7 +487,7 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
       const HorizonLine::Span g = ground_of(line.sky_span(y, w), w);
       ground_counts.add(gray.row(y) + g.begin, g.end - g.begin);
     }
-    ground_counts.take(ground_histogram_, false);
+    ground_counts.sum_into(ground_histogram_);
     if (row_median) {  // too wide for a line's 16-bit counts: row by row
       rows.line_of_column.clear();
       row_median_bounds(gray, 0, rows, [&line, w](int y) { return ground_of(line.sky_span(y, w), w); });
