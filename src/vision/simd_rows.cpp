@@ -438,17 +438,8 @@ void ContinuedMaskRow(const std::uint8_t* HWY_RESTRICT p, std::size_t n, const R
     hn::StoreU(hn::BitCast(d8, hn::DemoteTo(d8i, hn::VecFromMask(d16, m))), d8, out + x);
   }
   for (; x < n; ++x) {
-    const std::uint8_t v = p[x];
-    bool o = false;
-    switch (rule.kind) {
-      case RowRule::Kind::kAbove: o = v > rule.t; break;
-      case RowRule::Kind::kAtMost: o = v <= rule.t; break;
-      case RowRule::Kind::kOutside: o = v < rule.lo || v > rule.hi; break;
-      case RowRule::Kind::kAll: o = true; break;
-      case RowRule::Kind::kNone: break;
-    }
     const bool continued = tops ? ends[x] <= y : y < ends[x];
-    out[x] = (o || continued) ? 0xFF : 0x00;
+    out[x] = (rule.object(p[x]) || continued) ? 0xFF : 0x00;
   }
 }
 

@@ -71,6 +71,18 @@ struct RowRule {
   std::uint8_t t = 0;   // kAbove: p > t; kAtMost: p <= t
   std::uint8_t lo = 0;  // kOutside: p < lo or p > hi
   std::uint8_t hi = 255;
+
+  // The rule for one pixel (the kernels' scalar tails).
+  [[nodiscard]] bool object(std::uint8_t p) const noexcept {
+    switch (kind) {
+      case Kind::kAbove: return p > t;
+      case Kind::kAtMost: return p <= t;
+      case Kind::kOutside: return p < lo || p > hi;
+      case Kind::kAll: return true;
+      case Kind::kNone: break;
+    }
+    return false;
+  }
 };
 
 // out[x] = 0xFF where p[x] is an object by rule or column x continues into
