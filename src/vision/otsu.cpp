@@ -105,18 +105,36 @@ void set_first_band(BinarizeDecision& d, const BinarizeDecision::Band& b) noexce
   d.dark = b.dark;
 }
 
-// The lowest level with at least half the pixels at or below it; 0 for none.
-int median_level(const Histogram& h) noexcept {
+std::uint64_t total_of(const Histogram& h) noexcept {
   std::uint64_t total = 0;
   for (const auto c : h) total += c;
-  const std::uint64_t half = (total + 1) / 2;
+  return total;
+}
+
+// The lowest level with at least `need` (at least 1) of the pixels counted
+// in h at or below it; 0 for none.
+int rank_level(const Histogram& h, std::uint64_t need) noexcept {
+  need = std::max<std::uint64_t>(need, 1);
   std::uint64_t seen = 0;
   for (int i = 0; i < 256; ++i) {
     seen += h[static_cast<std::size_t>(i)];
-    if (seen >= half && total > 0) return i;
+    if (seen >= need) return i;
   }
   return 0;
 }
+
+// The rank of a band's bright end: the lowest level of n pixels with at
+// most floor(share n) of them above it is the one with n - floor(share n)
+// at or below it.
+std::uint64_t bright_rank(std::uint64_t n, double share) noexcept {
+  return n - static_cast<std::uint64_t>(share * static_cast<double>(n));
+}
+
+// The ground's bright share for a sky's: an obstacle standing on the ground,
+// no taller than a few times the camera's height above it, shows in the
+// ground band a good part of what it covers of the sky band; a third keeps
+// the ground's bright end inside it.
+double ground_bright_share(double sky_share) noexcept { return sky_share / 3.0; }
 }  // namespace
 
 namespace {
@@ -349,10 +367,23 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   return decide(gray, rows, nullptr);
 }
 
-bool Binarizer::sky_seen(bool both_bands, int ground_median_level) noexcept {
+Binarizer::GroundLevels Binarizer::ground_levels(const Histogram& ground) const noexcept {
+  const std::uint64_t n = total_of(ground);
+  GroundLevels levels{.median = rank_level(ground, (n + 1) / 2)};
+  if (sky_bright_share_ > 0.0) {
+    levels.bright = rank_level(ground, bright_rank(n, ground_bright_share(sky_bright_share_)));
+  }
+  return levels;
+}
+
+bool Binarizer::sky_seen(bool both_bands, GroundLevels ground) noexcept {
   bool seen = both_bands;
   if (sky_contrast_levels_ > 0 && seen) {
-    const double contrast = median_level(histogram_) - ground_median_level;
+    const std::uint64_t sky_n = total_of(histogram_);
+    int contrast = rank_level(histogram_, (sky_n + 1) / 2) - ground.median;
+    if (sky_bright_share_ > 0.0) {
+      contrast = std::max(contrast, rank_level(histogram_, bright_rank(sky_n, sky_bright_share_)) - ground.bright);
+    }
     sky_contrast_average_ = std::isnan(sky_contrast_average_)
                                 ? contrast
                                 : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
@@ -409,16 +440,22 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   const bool rows_first = row_median && expect_split_;
   const bool sky_test = sky_contrast_levels_ > 0 && both_bands;
   bool ground_counted = false;
-  int ground_median = 0;
+  GroundLevels ground_at;
   if (rows_first) {
     row_bounds();
-    if (sky_test) ground_median = detail::median_level(ground);
+    if (sky_test) {
+      const auto n = static_cast<std::size_t>(ground.width_px) * static_cast<std::size_t>(ground.height_px);
+      ground_at.median = detail::rank_level(ground, (n + 1) / 2);
+      if (sky_bright_share_ > 0.0) {
+        ground_at.bright = detail::rank_level(ground, bright_rank(n, ground_bright_share(sky_bright_share_)));
+      }
+    }
   } else {
     compute_histogram(ground, ground_histogram_);
     ground_counted = true;
-    ground_median = median_level(ground_histogram_);
+    ground_at = ground_levels(ground_histogram_);
   }
-  BinarizeDecision d = decide_bands(both_bands, row_median, ground_median, rows, [&] {
+  BinarizeDecision d = decide_bands(both_bands, row_median, ground_at, rows, [&] {
     if (!ground_counted) compute_histogram(ground, ground_histogram_);
   });
   if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
@@ -430,10 +467,10 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
 }
 
 template <class CountGround>
-BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, int ground_median_level, RowBounds& rows,
+BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, GroundLevels ground, RowBounds& rows,
                                          CountGround&& count_ground) noexcept {
   BinarizeDecision d;
-  if (!sky_seen(both_bands, ground_median_level) && sky_contrast_levels_ > 0) {
+  if (!sky_seen(both_bands, ground) && sky_contrast_levels_ > 0) {
     // No daylight sky above a darker ground (a flat scene, or a view the
     // obstacles fill): the sky's polarity would be wrong, so one image.
     count_ground();
@@ -494,7 +531,7 @@ BinarizeDecision Binarizer::decide_tilted(const core::GrayView& gray, RowBounds&
     }
   }
   BinarizeDecision d =
-      decide_bands(sky_px > 0 && ground_px > 0, row_median, median_level(ground_histogram_), rows, [] {});
+      decide_bands(sky_px > 0 && ground_px > 0, row_median, ground_levels(ground_histogram_), rows, [] {});
   if (d.split_row_px == BinarizeDecision::kNoSplit) return d;
   d.split_row_px = BinarizeDecision::kTilted;
   d.horizon = line;

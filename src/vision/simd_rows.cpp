@@ -443,11 +443,11 @@ void ContinuedMaskRow(const std::uint8_t* HWY_RESTRICT p, std::size_t n, const R
   }
 }
 
-int MedianLevel(const core::GrayView& gray) {
+int RankLevel(const core::GrayView& gray, std::size_t need) {
   if (gray.width_px <= 0 || gray.height_px <= 0) return 0;
   const auto width = static_cast<std::size_t>(gray.width_px);
   const std::size_t n = width * static_cast<std::size_t>(gray.height_px);
-  return LowestLevelWith(n, (n + 1) / 2, [&](std::uint8_t t) {
+  return LowestLevelWith(n, std::clamp<std::size_t>(need, 1, n), [&](std::uint8_t t) {
     std::size_t above = 0;
     for (int y = 0; y < gray.height_px; ++y) above += CountAbove<false>(gray.row(y), width, t, 0);
     return above;
@@ -473,7 +473,7 @@ HWY_EXPORT(HistogramImpl);
 HWY_EXPORT(Box3Impl);
 HWY_EXPORT(MedianAndMad);
 HWY_EXPORT(MedianAndMad4);
-HWY_EXPORT(MedianLevel);
+HWY_EXPORT(RankLevel);
 HWY_EXPORT(ContinueRow);
 HWY_EXPORT(ContinuedMaskRow);
 HWY_EXPORT(CompiledTarget);
@@ -508,7 +508,9 @@ void median_and_mad4(const std::uint8_t* const* rows, std::size_t n, MedianMad* 
   HWY_DYNAMIC_DISPATCH(MedianAndMad4)(rows, n, out);
 }
 
-int median_level(const core::GrayView& gray) noexcept { return HWY_DYNAMIC_DISPATCH(MedianLevel)(gray); }
+int rank_level(const core::GrayView& gray, std::size_t need) noexcept {
+  return HWY_DYNAMIC_DISPATCH(RankLevel)(gray, need);
+}
 
 bool continue_row(const std::uint8_t* p, std::size_t n, const std::int16_t* sums, int rows_used, int levels,
                   std::int16_t match, std::int16_t next, std::int16_t* reach) noexcept {

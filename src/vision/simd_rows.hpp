@@ -91,8 +91,10 @@ struct RowRule {
 void continued_mask_row(const std::uint8_t* p, std::size_t n, const RowRule& rule, const std::int16_t* ends,
                         bool tops, std::int16_t y, std::uint8_t* out) noexcept;
 
-// The median (as above) of every pixel of gray; 0 when it has none.
-[[nodiscard]] int median_level(const core::GrayView& gray) noexcept;
+// The lowest level with at least `need` (clamped to [1, n]) of gray's n
+// pixels at or below it: (n + 1) / 2 is the median as above; 0 when gray
+// has no pixels.
+[[nodiscard]] int rank_level(const core::GrayView& gray, std::size_t need) noexcept;
 
 // dst row y = the 3x3 box mean of src around each pixel, rounded to nearest,
 // edges replicated (cv::blur with BORDER_REPLICATE). dst must not overlap src.

@@ -110,13 +110,14 @@ void expect_no_allocations(bool live, Vision vision = Vision::kPaper) {
   PipelineConfig c = testing::pipeline_test_config(dir, /*lock_step=*/!live);
   if (natural_vision) {
     // Every per-frame buffer the natural profile's vision adds: the
-    // prefiltered frame, the ground's row bounds, the averaged sky test, the
-    // continuation across the horizon.
+    // prefiltered frame, the ground's row bounds, the averaged sky test (at
+    // the bands' bright ends too), the continuation across the horizon.
     c.vision.prefilter = vision::Prefilter::kBox3;
     c.vision.horizon = vision::Horizon::kLevel;
     c.vision.ground_threshold = vision::GroundThreshold::kRowMedian;
     c.vision.sky_contrast_levels = 30;
     c.vision.sky_contrast_frames = 90;
+    c.vision.sky_bright_share = 0.15;
     c.vision.min_object_area_px = 64;
     c.vision.horizon_continuation_levels = 10;
   }

@@ -127,23 +127,44 @@ cv::Mat opencv_rows(const cv::Mat& band, const VisionParams& p) {
   return out;
 }
 
-// The lower median of a band's pixels (element ceil(n/2) - 1 in order).
-int band_median(const cv::Mat& band) {
+// A band's pixel `at` places from the darkest (0: the darkest itself), in
+// the order std::sort gives.
+int band_element(const cv::Mat& band, std::size_t at) {
   std::vector<std::uint8_t> v;
   for (int y = 0; y < band.rows; ++y) v.insert(v.end(), band.ptr(y), band.ptr(y) + band.cols);
-  const std::size_t at = (v.size() + 1) / 2 - 1;
-  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(at), v.end());
+  std::sort(v.begin(), v.end());
   return v[at];
 }
 
+// The lower median of a band's pixels (element ceil(n/2) - 1 in order).
+int band_median(const cv::Mat& band) { return band_element(band, (band.total() + 1) / 2 - 1); }
+
+// The level at a band's bright end as vision.sky_bright_share reads: at most
+// floor(share n) of its n pixels above it, the lowest such (element
+// n - floor(share n) - 1 in order).
+int band_bright_level(const cv::Mat& band, double share) {
+  const std::size_t n = band.total();
+  return band_element(band, n - static_cast<std::size_t>(share * static_cast<double>(n)) - 1);
+}
+
+// One frame's sky test contrast: the medians' difference, and with a bright
+// share the larger of that and the sky's bright end (the share) minus the
+// ground's (a third of it).
+int sky_test_contrast(const cv::Mat& sky, const cv::Mat& ground, const VisionParams& p) {
+  const int medians = band_median(sky) - band_median(ground);
+  if (p.sky_bright_share <= 0.0) return medians;
+  return std::max(medians,
+                  band_bright_level(sky, p.sky_bright_share) - band_bright_level(ground, p.sky_bright_share / 3.0));
+}
+
 // Whether the frame is split: a horizon, and with a sky contrast, a sky band
-// whose median is that much above the ground band's.
+// that much above the ground band (sky_test_contrast).
 bool opencv_splits(const cv::Mat& gray, const VisionParams& p, double cy) {
   if (p.horizon == Horizon::kNone) return false;
   if (p.sky_contrast_levels == 0) return true;
   const int split = std::clamp(static_cast<int>(std::ceil((std::isnan(cy) ? gray.rows / 2.0 : cy) - 0.5)), 0, gray.rows);
   if (split == 0 || split == gray.rows) return false;
-  return band_median(gray.rowRange(0, split)) - band_median(gray.rowRange(split, gray.rows)) >= p.sky_contrast_levels;
+  return sky_test_contrast(gray.rowRange(0, split), gray.rowRange(split, gray.rows), p) >= p.sky_contrast_levels;
 }
 
 cv::Mat opencv_mask(const cv::Mat& gray, const VisionParams& p, double cy) {
@@ -367,6 +388,18 @@ TEST(Horizon, RowMediansAndTheGroundsMedianOnEverySimdTargetAreTheSortedOnes) {
           p.sky_contrast_levels = levels;
           Binarizer test(p);
           EXPECT_EQ(test.decide(gray_view_of(g), rows).split_row_px == band_rows, levels == contrast) << what;
+        }
+        // The same at the bands' bright ends, whose ground level is ranked
+        // by the same search.
+        VisionParams bright = p;
+        bright.sky_bright_share = 0.15;
+        const int bright_contrast =
+            sky_test_contrast(g.rowRange(0, band_rows), g.rowRange(band_rows, 2 * band_rows), bright);
+        for (const int levels : {bright_contrast, bright_contrast + 1}) {
+          bright.sky_contrast_levels = levels;
+          Binarizer test(bright);
+          EXPECT_EQ(test.decide(gray_view_of(g), rows).split_row_px == band_rows, levels == bright_contrast)
+              << what << " bright share";
         }
       }
     }
@@ -598,33 +631,40 @@ TEST(Horizon, RowMediansAreTheSameWhicheverFrameCameBefore) {
     cv::rectangle(g, cv::Rect(rng.uniform(0, 500), rng.uniform(0, 300), 90, 150), cv::Scalar(205), cv::FILLED);
     return g;
   };
-  Binarizer b(p);
-  core::ImageBuffer mask(640, 480);
-  int split = 0;
-  int unsplit = 0;
-  for (std::uint64_t i = 0; i < 12; ++i) {
-    // n n f n f f n n f n f f: every transition, both ways.
-    const bool natural = (0b011010011010ULL >> (11 - i)) & 1U;
-    const cv::Mat g = natural ? natural_like(640, 480, 240, 20 + i) : flat_frame(40 + i);
-    ASSERT_EQ(opencv_splits(g, p, std::nan("")), natural) << i;
-    b.process(gray_view_of(g), mask);
-    const cv::Mat got(480, 640, CV_8UC1, mask.data());
-    EXPECT_EQ(cv::countNonZero(got != opencv_mask(g, p, std::nan(""))), 0) << "frame " << i;
-    cv::Mat hist;
-    const int channels[] = {0};
-    const int bins[] = {256};
-    const float range[] = {0.0F, 256.0F};
-    const float* ranges[] = {range};
-    const cv::Mat counted = natural ? g.rowRange(0, 240) : g;
-    cv::calcHist(&counted, 1, channels, cv::Mat(), hist, 1, bins, ranges);
-    for (int v = 0; v < 256; ++v) {
-      ASSERT_EQ(static_cast<float>(b.histogram()[static_cast<std::size_t>(v)]), hist.at<float>(v))
-          << "frame " << i << " level " << v;
+  // With the bright ends too: a split frame's ground is ranked from the
+  // rows' pass, an unsplit one's from its histogram.
+  for (const double share : {0.0, 0.15}) {
+    p.sky_bright_share = share;
+    Binarizer b(p);
+    core::ImageBuffer mask(640, 480);
+    int split = 0;
+    int unsplit = 0;
+    for (std::uint64_t i = 0; i < 12; ++i) {
+      // n n f n f f n n f n f f: every transition, both ways.
+      const bool natural = (0b011010011010ULL >> (11 - i)) & 1U;
+      const cv::Mat g = natural ? natural_like(640, 480, 240, 20 + i) : flat_frame(40 + i);
+      const std::string what = "share " + std::to_string(share) + " frame " + std::to_string(i);
+      ASSERT_EQ(opencv_splits(g, p, std::nan("")), natural) << what;
+      b.process(gray_view_of(g), mask);
+      const cv::Mat got(480, 640, CV_8UC1, mask.data());
+      EXPECT_EQ(cv::countNonZero(got != opencv_mask(g, p, std::nan(""))), 0) << what;
+      cv::Mat hist;
+      const int channels[] = {0};
+      const int bins[] = {256};
+      const float range[] = {0.0F, 256.0F};
+      const float* ranges[] = {range};
+      const cv::Mat counted = natural ? g.rowRange(0, 240) : g;
+      cv::calcHist(&counted, 1, channels, cv::Mat(), hist, 1, bins, ranges);
+      for (int v = 0; v < 256; ++v) {
+        ASSERT_EQ(static_cast<float>(b.histogram()[static_cast<std::size_t>(v)]), hist.at<float>(v))
+            << what << " level " << v;
+      }
+      (natural ? split : unsplit) += 1;
     }
-    (natural ? split : unsplit) += 1;
+    EXPECT_EQ(split, 6);
+    EXPECT_EQ(unsplit, 6);
   }
-  EXPECT_EQ(split, 6);
-  EXPECT_EQ(unsplit, 6);
+  p.sky_bright_share = 0.0;
 }
 
 TEST(Horizon, TheSkyTestAveragedOverFramesRidesOutADarkenedSky) {
@@ -665,6 +705,55 @@ TEST(Horizon, TheSkyTestAveragedOverFramesRidesOutADarkenedSky) {
     rng.fill(g, cv::RNG::UNIFORM, 33, 58);
     cv::rectangle(g, cv::Rect(40, 30, 60, 150), cv::Scalar(205), cv::FILLED);
     EXPECT_EQ(flat.decide(gray_view_of(g)).split_row_px, BinarizeDecision::kNoSplit);
+  }
+}
+
+// A daylight view whose sky band a near dark obstacle mostly covers: the
+// sky's median is the obstacle's, not its brightest share, which stays sky.
+// A flat view with a bright obstacle standing on the ground, seen from
+// about a third of its height (below the horizon 4/9 of what is above it),
+// lifts both bands' bright ends and stays one image.
+TEST(Horizon, TheSkyTestAtTheBrightEndsSeesASkyANearObstacleMostlyCovers) {
+  VisionParams p = level_params();
+  p.ground_threshold = GroundThreshold::kRowMedian;
+  p.sky_contrast_levels = 30;
+  p.min_contrast_levels = 20;
+  VisionParams bright = p;
+  bright.sky_bright_share = 0.15;
+  int seen_only_at_the_bright_ends = 0;
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    cv::Mat g = natural_like(640, 480, 240, 60 + seed);
+    cv::RNG rng(seed);
+    const int width = rng.uniform(384, 480);  // 60-75% of the sky band
+    cv::rectangle(g, cv::Rect(rng.uniform(0, 640 - width), 0, width, 300), cv::Scalar(rng.uniform(40, 90)),
+                  cv::FILLED);
+    const std::string what = "seed " + std::to_string(seed);
+    ASSERT_FALSE(opencv_splits(g, p, std::nan(""))) << what;  // the medians see no sky
+    // The ground's texture stays within 70-170 (blurred); natural_like's
+    // bright box can fill its brightest 5% instead, and then the bright
+    // ends see no sky either.
+    if (band_bright_level(g.rowRange(240, 480), bright.sky_bright_share / 3.0) <= 170) {
+      EXPECT_TRUE(opencv_splits(g, bright, std::nan(""))) << what;
+      ++seen_only_at_the_bright_ends;
+    }
+    Binarizer medians(p);
+    Binarizer ends(bright);
+    EXPECT_EQ(medians.decide(gray_view_of(g)).split_row_px, BinarizeDecision::kNoSplit) << what;
+    core::ImageBuffer mask(640, 480);
+    ends.process(gray_view_of(g), mask);
+    const cv::Mat got(480, 640, CV_8UC1, mask.data());
+    EXPECT_EQ(cv::countNonZero(got != opencv_mask(g, bright, std::nan(""))), 0) << what;
+  }
+  EXPECT_GE(seen_only_at_the_bright_ends, 3);
+  for (std::uint64_t seed = 1; seed <= 8; ++seed) {
+    cv::RNG rng(seed);
+    cv::Mat g(480, 640, CV_8UC1);
+    rng.fill(g, cv::RNG::UNIFORM, 33, 58);
+    const int width = rng.uniform(128, 420);  // 15-49% of the sky band: its median is still the background's
+    cv::rectangle(g, cv::Rect(rng.uniform(0, 640 - width + 1), 60, width, 260), cv::Scalar(205), cv::FILLED);
+    ASSERT_FALSE(opencv_splits(g, bright, std::nan(""))) << seed;
+    Binarizer ends(bright);
+    EXPECT_EQ(ends.decide(gray_view_of(g)).split_row_px, BinarizeDecision::kNoSplit) << seed;
   }
 }
 
@@ -785,7 +874,7 @@ cv::Mat opencv_tilted_mask(const cv::Mat& gray, const VisionParams& p, const Hor
   const int ground_n = cv::countNonZero(ground);
   if (p.sky_contrast_levels > 0 &&
       (sky_n == 0 || ground_n == 0 ||
-       band_median(gather(gray, sky)) - band_median(gather(gray, ground)) < p.sky_contrast_levels)) {
+       sky_test_contrast(gather(gray, sky), gather(gray, ground), p) < p.sky_contrast_levels)) {
     return opencv_band(gray, p.polarity, p.min_contrast_levels, p.uniform_object_level);
   }
   cv::Mat mask(gray.size(), CV_8UC1, cv::Scalar(0));
@@ -860,6 +949,8 @@ TEST(Horizon, ATiltedHorizonSplitsAsOpenCvSplitsEachSideOfIt) {
   variants[3].ground_threshold = GroundThreshold::kRowMedian;
   variants[3].sky_contrast_levels = 30;
   variants[3].min_contrast_levels = 20;
+  variants.push_back(variants[3]);
+  variants[4].sky_bright_share = 0.15;
   const HorizonCamera cam{.fx_px = 500.0, .fy_px = 489.8};
   int tilted = 0;
   int split_rows = 0;

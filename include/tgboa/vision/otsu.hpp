@@ -195,6 +195,7 @@ class Binarizer {
     ground_polarity_ = params.ground_polarity;
     sky_contrast_levels_ = params.sky_contrast_levels;
     sky_contrast_frames_ = params.sky_contrast_frames;
+    sky_bright_share_ = params.sky_bright_share;
     ground_threshold_ = params.ground_threshold;
     row_median_k_ = params.row_median_k;
     row_median_floor_levels_ = params.row_median_floor_levels;
@@ -286,18 +287,25 @@ class Binarizer {
   // decide() for a horizon that crosses rows: the same bands, rules and sky
   // test, with each row split at its sky span.
   BinarizeDecision decide_tilted(const core::GrayView& gray, RowBounds& rows, const HorizonLine& line) noexcept;
-  // The sky test (sky_contrast_levels) on this frame's sky histogram and
-  // the ground band's median.
-  bool sky_seen(bool both_bands, int ground_median_level) noexcept;
+  // The ground band's levels the sky test compares with the sky's.
+  struct GroundLevels {
+    int median = 0;
+    int bright = 0;  // at the ground's bright share (sky_bright_share / 3); unused without one
+  };
+  // The sky test (sky_contrast_levels, sky_bright_share) on this frame's sky
+  // histogram and the ground band's levels.
+  bool sky_seen(bool both_bands, GroundLevels ground) noexcept;
   // Both paths' decision from the sky's histogram (histogram_), the ground's
-  // median and, unless row_median, its histogram (ground_histogram_;
+  // levels and, unless row_median, its histogram (ground_histogram_;
   // both_bands: neither is empty): the sky test, then one image (split_row_px
   // kNoSplit; count_ground() first fills ground_histogram_ where it is not)
   // or each band's rule (split_row_px 0, for the caller to place;
   // row_median: the ground by `rows`). Leaves histogram() in histogram_.
   template <class CountGround>
-  BinarizeDecision decide_bands(bool both_bands, bool row_median, int ground_median_level, RowBounds& rows,
+  BinarizeDecision decide_bands(bool both_bands, bool row_median, GroundLevels ground, RowBounds& rows,
                                 CountGround&& count_ground) noexcept;
+  // The ground's levels from its histogram.
+  [[nodiscard]] GroundLevels ground_levels(const Histogram& ground) const noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
@@ -309,7 +317,8 @@ class Binarizer {
   HorizonCamera camera_;
   int sky_contrast_levels_ = 0;
   int sky_contrast_frames_ = 1;
-  // The running average of sky median - ground median (NaN before the first frame).
+  double sky_bright_share_ = 0.0;
+  // The running average of the sky test's contrast (NaN before the first frame).
   double sky_contrast_average_ = std::numeric_limits<double>::quiet_NaN();
   // Whether the last frame with both bands was split (its sky test passed):
   // the next frame's row medians are computed before its own test only then, since

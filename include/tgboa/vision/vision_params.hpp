@@ -70,6 +70,7 @@ struct VisionParams {
   int sky_min_contrast_levels = -1;
   int sky_contrast_levels = 0;
   int sky_contrast_frames = 1;
+  double sky_bright_share = 0.0;
   GroundThreshold ground_threshold = GroundThreshold::kOtsu;
   double row_median_k = 2.0;
   int row_median_floor_levels = 20;
@@ -119,10 +120,17 @@ struct VisionParams {
               "brighter than the ground band's (there is a daylight sky to see); otherwise the frame is one image, "
               "as with horizon: none. 0 always splits");
     v.integer("sky_contrast_frames", sky_contrast_frames, {1, 100000}, "frames",
-              "The sky test looks at the sky-minus-ground median difference averaged over about this many frames "
+              "The sky test looks at its contrast (the sky-minus-ground median difference; see sky_bright_share) "
+              "averaged over about this many frames "
               "(an exponential average, per binarizer: a flight's frames, or analyze's images in order): a near "
               "obstacle that darkens the sky for a moment does not turn a daylight scene into a flat one. 1: "
               "each frame alone");
+    v.real("sky_bright_share", sky_bright_share, {0.0, 0.5}, "share of a band",
+           "The sky test's contrast is also measured at the bands' bright ends: the lowest level with at most "
+           "this share of the sky band above it, minus the same for a third of this share of the ground band; "
+           "the larger of that and the median difference is averaged. Near obstacles covering over half the sky "
+           "band hide its median, not its brightest share, while an obstacle standing on a flat scene's ground "
+           "lifts the ground's bright end too. 0: the medians alone");
     v.choice("ground_threshold", ground_threshold, kGroundThresholdChoices,
              "With horizon: level, how the ground band is thresholded: otsu (one split of the band) or row_median "
              "(each row against its median: objects differ from it by more than row_median_k robust sigmas, "
