@@ -17,6 +17,7 @@ vision:
   horizon: level             # sky and ground split apart at the level camera's horizon (the row cy) ...
   sky_contrast_levels: 30    # split only under a daylight sky: its median 30 above the ground's ...
   sky_contrast_frames: 90    # ... averaged over about a second of frames (otherwise one image, bright objects)
+  sky_bright_share: 0.15     # ... or its brightest 15% 30 above the ground's brightest 5%: near obstacles hide the median
   sky_polarity: dark         # against the sky, obstacles are the darker class
   ground_polarity: minority  # on the ground: darker or brighter than it
   ground_threshold: row_median  # each ground row against its own median: the ground changes with distance
