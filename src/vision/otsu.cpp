@@ -424,9 +424,10 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   const bool both_bands = sky.height_px > 0 && ground.height_px > 0;
   compute_histogram(sky, histogram_);
   // A ground thresholded row by row needs no histogram: the sky test needs
-  // only its median, and the one-image path (the test failed) counts it
-  // then. When the last frame was split, the rows and that median are made
-  // first; otherwise the histogram, for the test, and the rows after it.
+  // only its median (and bright end), and the one-image path (the test
+  // failed) counts it then. When the last frame was split, the rows and
+  // those levels are made first; otherwise the histogram, for the test, and
+  // the rows after it.
   const bool row_median = ground_threshold_ == GroundThreshold::kRowMedian && ground.height_px > 0;
   const auto row_bounds = [&] {
     const auto height = static_cast<std::size_t>(gray.height_px);
