@@ -367,23 +367,25 @@ BinarizeDecision Binarizer::decide(const core::GrayView& gray, RowBounds& rows) 
   return decide(gray, rows, nullptr);
 }
 
-Binarizer::GroundLevels Binarizer::ground_levels(const Histogram& ground) const noexcept {
-  const std::uint64_t n = total_of(ground);
-  GroundLevels levels{.median = rank_level(ground, (n + 1) / 2)};
-  if (sky_bright_share_ > 0.0) {
-    levels.bright = rank_level(ground, bright_rank(n, ground_bright_share(sky_bright_share_)));
-  }
+template <class Rank>
+Binarizer::BandLevels Binarizer::band_levels(std::uint64_t n, double share, Rank&& rank) const noexcept {
+  BandLevels levels{.median = rank((n + 1) / 2)};
+  if (sky_bright_share_ > 0.0) levels.bright = rank(bright_rank(n, share));
   return levels;
 }
 
-bool Binarizer::sky_seen(bool both_bands, GroundLevels ground) noexcept {
+Binarizer::BandLevels Binarizer::ground_levels(const Histogram& ground) const noexcept {
+  return band_levels(total_of(ground), ground_bright_share(sky_bright_share_),
+                     [&ground](std::uint64_t need) { return rank_level(ground, need); });
+}
+
+bool Binarizer::sky_seen(bool both_bands, BandLevels ground) noexcept {
   bool seen = both_bands;
   if (sky_contrast_levels_ > 0 && seen) {
-    const std::uint64_t sky_n = total_of(histogram_);
-    int contrast = rank_level(histogram_, (sky_n + 1) / 2) - ground.median;
-    if (sky_bright_share_ > 0.0) {
-      contrast = std::max(contrast, rank_level(histogram_, bright_rank(sky_n, sky_bright_share_)) - ground.bright);
-    }
+    const BandLevels sky = band_levels(total_of(histogram_), sky_bright_share_,
+                                       [this](std::uint64_t need) { return rank_level(histogram_, need); });
+    int contrast = sky.median - ground.median;
+    if (sky_bright_share_ > 0.0) contrast = std::max(contrast, sky.bright - ground.bright);
     sky_contrast_average_ = std::isnan(sky_contrast_average_)
                                 ? contrast
                                 : sky_contrast_average_ + (contrast - sky_contrast_average_) / sky_contrast_frames_;
@@ -441,15 +443,13 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
   const bool rows_first = row_median && expect_split_;
   const bool sky_test = sky_contrast_levels_ > 0 && both_bands;
   bool ground_counted = false;
-  GroundLevels ground_at;
+  BandLevels ground_at;
   if (rows_first) {
     row_bounds();
     if (sky_test) {
-      const auto n = static_cast<std::size_t>(ground.width_px) * static_cast<std::size_t>(ground.height_px);
-      ground_at.median = detail::rank_level(ground, (n + 1) / 2);
-      if (sky_bright_share_ > 0.0) {
-        ground_at.bright = detail::rank_level(ground, bright_rank(n, ground_bright_share(sky_bright_share_)));
-      }
+      const auto n = static_cast<std::uint64_t>(ground.width_px) * static_cast<std::uint64_t>(ground.height_px);
+      ground_at = band_levels(n, ground_bright_share(sky_bright_share_),
+                              [&ground](std::uint64_t need) { return detail::rank_level(ground, need); });
     }
   } else {
     compute_histogram(ground, ground_histogram_);
@@ -468,7 +468,7 @@ BinarizeDecision Binarizer::decide_split(const core::GrayView& gray, RowBounds& 
 }
 
 template <class CountGround>
-BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, GroundLevels ground, RowBounds& rows,
+BinarizeDecision Binarizer::decide_bands(bool both_bands, bool row_median, BandLevels ground, RowBounds& rows,
                                          CountGround&& count_ground) noexcept {
   BinarizeDecision d;
   if (!sky_seen(both_bands, ground) && sky_contrast_levels_ > 0) {

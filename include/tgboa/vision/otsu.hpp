@@ -287,14 +287,20 @@ class Binarizer {
   // decide() for a horizon that crosses rows: the same bands, rules and sky
   // test, with each row split at its sky span.
   BinarizeDecision decide_tilted(const core::GrayView& gray, RowBounds& rows, const HorizonLine& line) noexcept;
-  // The ground band's levels the sky test compares with the sky's.
-  struct GroundLevels {
+  // A band's levels the sky test compares.
+  struct BandLevels {
     int median = 0;
-    int bright = 0;  // at the ground's bright share (sky_bright_share / 3); unused without one
+    int bright = 0;  // at the band's bright share; 0 without sky_bright_share
   };
+  // The levels of a band of n pixels at bright share `share`, from
+  // rank(need), the lowest level with at least `need` of them at or below it.
+  template <class Rank>
+  [[nodiscard]] BandLevels band_levels(std::uint64_t n, double share, Rank&& rank) const noexcept;
+  // The ground's levels from its histogram.
+  [[nodiscard]] BandLevels ground_levels(const Histogram& ground) const noexcept;
   // The sky test (sky_contrast_levels, sky_bright_share) on this frame's sky
   // histogram and the ground band's levels.
-  bool sky_seen(bool both_bands, GroundLevels ground) noexcept;
+  bool sky_seen(bool both_bands, BandLevels ground) noexcept;
   // Both paths' decision from the sky's histogram (histogram_), the ground's
   // levels and, unless row_median, its histogram (ground_histogram_;
   // both_bands: neither is empty): the sky test, then one image (split_row_px
@@ -302,10 +308,8 @@ class Binarizer {
   // or each band's rule (split_row_px 0, for the caller to place;
   // row_median: the ground by `rows`). Leaves histogram() in histogram_.
   template <class CountGround>
-  BinarizeDecision decide_bands(bool both_bands, bool row_median, GroundLevels ground, RowBounds& rows,
+  BinarizeDecision decide_bands(bool both_bands, bool row_median, BandLevels ground, RowBounds& rows,
                                 CountGround&& count_ground) noexcept;
-  // The ground's levels from its histogram.
-  [[nodiscard]] GroundLevels ground_levels(const Histogram& ground) const noexcept;
 
   Polarity polarity_;
   int min_contrast_levels_;
